@@ -358,20 +358,28 @@ def test_benettin_forced_damped_oscillator_gives_minus_zeta_wn():
     assert osc.t == pytest.approx(62 * T)  # left on the reference trajectory, time not perturbed
 
 
-def test_coupled_spindle_exponent_matches_the_linearised_integrator_map_and_the_slowest_mode():
+def test_coupled_spindle_exponent_tends_to_the_slowest_rate_of_the_linearised_integrator_map():
     """At the default point (2000 r/min, 5 um eccentricity, ~20 nm whirl) the orbit is period-1 in
     the linear range of the bearings, so the largest exponent is the largest Floquet exponent of the
     integrator's map linearised at the static equilibrium. With the generalised-alpha scheme
     (rho_inf = 0.8) the stiff overdamped modes are damped, so that exponent is the decay rate of the
-    slowest physical mode of the continuous system (-60.4 1/s) up to the scheme's small algorithmic
-    damping; the trapezoidal rule (rho_inf = 1) would give -26.9 1/s, set by the stiff modes."""
+    slowest physical mode of the continuous system (-60.2 1/s) up to the scheme's small algorithmic
+    damping; the trapezoidal rule (rho_inf = 1) would give -26.9 1/s, set by the stiff modes.
+
+    The two slowest mode pairs decay at -59.0 and -60.1 1/s (map), 1.8 % apart. A finite Benettin
+    window of T seconds separates them only as exp(-1.07 T): over 20 revolutions (0.6 s) the estimate
+    lies between the two rates, set by the start direction; it tends to the slower decay as the
+    window grows. (This test once asserted the 20-revolution value within 1 % of the slowest rate,
+    which holds for some start directions only.)"""
     from spindlecosim.models.spindle import GeneralizedAlpha
     from spindlecosim.orchestrator.config import load_config
     from spindlecosim.orchestrator.monolithic import coupled_model
 
-    cs = coupled_model(load_config(overrides={"operating": {"thermal_effect": False}}))
-    res = lyapunov_of_coupled_spindle(cs, 20, transient_revolutions=5, discard_revolutions=5)
+    cfg = load_config(overrides={"operating": {"thermal_effect": False}})
+    cs = coupled_model(cfg)
+    short = lyapunov_of_coupled_spindle(cs, 20, transient_revolutions=5, discard_revolutions=5)
     assert cs.time == pytest.approx((5 + 5 + 20) * 2 * np.pi / cs.speed)  # left on the reference
+    long = lyapunov_of_coupled_spindle(coupled_model(cfg), 80, transient_revolutions=5, discard_revolutions=5)
 
     qs = cs.static_equilibrium(cs.linearised_static_start())
     _, kb = cs.bearing_forces(qs, 0.0)
@@ -385,10 +393,13 @@ def test_coupled_spindle_exponent_matches_the_linearised_integrator_map_and_the_
     A = c0 * (Q - np.hstack([I, Z, Z])) - np.hstack([Z, c1 * I, c2 * I])
     V = np.hstack([Z, I, Z]) + h * ((1 - scheme.gamma) * np.hstack([Z, Z, I]) + scheme.gamma * A)
     mu = np.linalg.eigvals(np.vstack([Q, V, A]))
-    map_rate = np.max(np.log(np.abs(mu[np.abs(mu) > 1e-12]))) / h
+    rates = np.unique(np.round(np.log(np.abs(mu[np.abs(mu) > 1e-12])) / h, 6))[::-1]
+    slowest, second = rates[0], rates[1]
     lam = np.linalg.eigvals(np.block([[Z, I], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]]))
 
-    assert res.exponent == pytest.approx(map_rate, rel=1e-2)
-    assert res.exponent == pytest.approx(np.max(lam.real), rel=3e-2)  # the physical slowest decay
-    assert res.exponent < 0  # stable period-1: no chaos at the default point
-    assert res.per_interval == pytest.approx(res.exponent * 2 * np.pi / cs.speed)
+    assert second < slowest < 0  # two distinct decay rates, both stable
+    assert second * 1.001 <= short.exponent <= slowest * 0.999  # between them over a short window
+    assert abs(long.exponent - slowest) < abs(short.exponent - slowest) / 2  # converging to the slowest
+    assert long.exponent == pytest.approx(slowest, rel=1e-2)
+    assert long.exponent == pytest.approx(np.max(lam.real), rel=3e-2)  # the physical slowest decay
+    assert short.per_interval == pytest.approx(short.exponent * 2 * np.pi / cs.speed)
