@@ -7,4 +7,4 @@ The import package ``spindlecosim`` maps the repository's top-level folders:
 * ``spindlecosim.orchestrator`` <- ``orchestrator/`` configuration, master algorithm, CLI, analysis
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

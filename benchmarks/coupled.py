@@ -14,8 +14,8 @@ import numpy as np
 
 from spindlecosim.fmus.build import build_fmus
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.cosim import CouplingSettings, run_coupled
-from spindlecosim.orchestrator.monolithic import run_monolithic
+from spindlecosim.orchestrator.cosim.runner import CouplingSettings, run_coupled
+from spindlecosim.orchestrator.cosim.monolithic import run_monolithic
 
 
 def main():

@@ -14,7 +14,7 @@ import numpy as np
 from spindlecosim.fmus.build import build_fmus
 from spindlecosim.models.spindle import NewmarkStepper, SpindleModel, static_deflection
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.fmu_host import FmuInstance
+from spindlecosim.orchestrator.cosim.host import FmuInstance
 
 DURATION = 0.2
 

@@ -15,9 +15,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from spindlecosim.fmus.build import build_fmus
-from spindlecosim.orchestrator.bifurcation import run_bifurcation, sweep_points
+from spindlecosim.orchestrator.studies.bifurcation import run_bifurcation, sweep_points
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.monolithic import coupled_model
+from spindlecosim.orchestrator.cosim.monolithic import coupled_model
 
 
 def rk45_revolutions(cfg, revolutions, rtol=1e-6):

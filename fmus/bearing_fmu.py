@@ -16,7 +16,7 @@ import numpy as np
 
 from spindlecosim.fmus._base import DOF_NAMES, DOF_UNITS, FORCE_NAMES, FORCE_UNITS, DocumentedSlave, String, stiffness_unit
 from spindlecosim.models.bearing import Expansions, dynamic_force, friction_heat
-from spindlecosim.orchestrator import system
+from spindlecosim.orchestrator.config import system
 from spindlecosim.orchestrator.config import load_config
 
 

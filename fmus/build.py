@@ -48,9 +48,11 @@ def fingerprint(config: str | Path | None = None) -> str:
     h = hashlib.sha256()
     h.update((Path(config).read_text() if config is not None else default_config_text()).encode())
     for sub in (spindlecosim.models, spindlecosim.fmus, spindlecosim.orchestrator):
-        for f in sorted(Path(sub.__path__[0]).glob("*.py")) + sorted(Path(sub.__path__[0]).glob("*.toml")):
-            h.update(f.name.encode())
-            h.update(f.read_bytes())
+        top = Path(sub.__path__[0])
+        for f in sorted(top.rglob("*.py")) + sorted(top.rglob("*.toml")):
+            if "__pycache__" not in f.parts:  # sub-packages count: a change anywhere rebuilds
+                h.update(f.relative_to(top).as_posix().encode())
+                h.update(f.read_bytes())
     return h.hexdigest()
 
 

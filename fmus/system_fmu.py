@@ -16,8 +16,8 @@ import numpy as np
 
 from spindlecosim.fmus._base import Boolean, DocumentedSlave, Integer, Real, String
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.connections import DOF_NAMES, FORCE_NAMES
-from spindlecosim.orchestrator.cosim import CouplingSettings, build_master, fmu_paths
+from spindlecosim.orchestrator.cosim.connections import DOF_NAMES, FORCE_NAMES
+from spindlecosim.orchestrator.cosim.runner import CouplingSettings, build_master, fmu_paths
 
 DOF_UNITS = ("m", "m", "m", "rad", "rad")
 FORCE_UNITS = ("N", "N", "N", "N.m", "N.m")

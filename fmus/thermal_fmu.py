@@ -18,7 +18,7 @@ import numpy as np
 
 from spindlecosim.fmus._base import DocumentedSlave, String
 from spindlecosim.models import thermal
-from spindlecosim.orchestrator import system
+from spindlecosim.orchestrator.config import system
 from spindlecosim.orchestrator.config import load_config
 
 SETS = ("front", "rear")

@@ -51,7 +51,7 @@ def cmd_build(args):
 
 
 def cmd_modes(args):
-    from .spindle_analysis import campbell, natural_frequencies, plot_campbell
+    from .studies.modes import campbell, natural_frequencies, plot_campbell
 
     cfg = _config(args)
     speeds_rpm = args.speeds
@@ -98,8 +98,8 @@ class _Progress:
 
 
 def cmd_run(args):
-    from .cosim import CouplingSettings, run_coupled
-    from .plots import plot_response, summary
+    from .cosim.runner import CouplingSettings, run_coupled
+    from .studies.plots import plot_response, summary
 
     cfg = _config(args)
     settings = CouplingSettings(fast_per_revolution=args.fast_per_rev, slow_interval=args.slow_interval,
@@ -117,8 +117,8 @@ def cmd_run(args):
 
 
 def cmd_show(args):
-    from .plots import plot_response, summary
-    from .results import load_result
+    from .studies.plots import plot_response, summary
+    from .cosim.results import load_result
 
     result = load_result(args.result)
     print(summary(result))
@@ -132,7 +132,7 @@ def cmd_show(args):
 
 
 def cmd_warmup(args):
-    from .warmup import constant_heat_warmup, radial_response_over_time, write_radial_response, write_warmup
+    from .studies.warmup import constant_heat_warmup, radial_response_over_time, write_radial_response, write_warmup
 
     cfg = _config(args)
     if args.coupled:
@@ -164,7 +164,7 @@ def cmd_warmup(args):
 def cmd_characteristics(args):
     import numpy as np
 
-    from .characteristics import bearing_characteristics
+    from .studies.characteristics import bearing_characteristics
 
     cfg = _config(args)
     speeds = np.arange(0.0, args.max_speed + 1e-9, args.speed_step)
@@ -179,7 +179,7 @@ def cmd_characteristics(args):
 def cmd_sweep(args):
     import numpy as np
 
-    from .bifurcation import AXES, motion_table, plot_bifurcation, run_bifurcation, sweep_points
+    from .studies.bifurcation import AXES, motion_table, plot_bifurcation, run_bifurcation, sweep_points
 
     cfg = _config(args)
     values = np.linspace(args.start, args.stop, args.points)
@@ -199,7 +199,7 @@ def cmd_sweep(args):
 
 
 def cmd_report(args):
-    from .report import make_report
+    from .studies.report import make_report
 
     cfg = _config(args)
     executor = "dask" if args.scheduler else args.executor
@@ -210,7 +210,7 @@ def cmd_report(args):
 
 
 def cmd_compare(args):
-    from .measured import compare, plot_comparison, read_measured_csv, split_unit, write_comparison_csv
+    from .studies.measured import compare, plot_comparison, read_measured_csv, split_unit, write_comparison_csv
 
     meas = read_measured_csv(args.measured)
     sim = read_measured_csv(args.simulated)
@@ -220,7 +220,7 @@ def cmd_compare(args):
         sim_y, sim_unit = sim.extra[args.column], sim.extra_units[args.column]
     else:
         raise ValueError(f"--column {args.column!r} is not in {args.simulated}; it has {', '.join(sim.columns[1:])}")
-    from .measured import to_si
+    from .studies.measured import to_si
 
     si_unit = {"degC": "K", "K": "K", "um": "m", "mm": "m", "m": "m", "rpm": "rad_s", "rad_s": "rad_s"}.get(sim_unit, sim_unit)
     x_si_unit = {"min": "s", "h": "s", "ms": "s", "s": "s", "rpm": "rad_s", "rad_s": "rad_s"}.get(sim.x_unit, sim.x_unit)
@@ -235,6 +235,12 @@ def cmd_compare(args):
     return 0
 
 
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="spindle-cosim",
@@ -243,6 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "Without --config the built-in default system (the paper's CNC lathe spindle) is used.",
     )
     p.add_argument("-v", "--verbose", action="store_true", help="show progress and debug messages")
+    p.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="command")
 
     def common(sp):

@@ -1,4 +1,4 @@
-"""Checks of orchestrator/analysis.py against analytic values and systems with known exponents."""
+"""Checks of orchestrator/analysis/ against analytic values and systems with known exponents."""
 
 import math
 
@@ -373,7 +373,7 @@ def test_coupled_spindle_exponent_tends_to_the_slowest_rate_of_the_linearised_in
     which holds for some start directions only.)"""
     from spindlecosim.models.spindle import GeneralizedAlpha
     from spindlecosim.orchestrator.config import load_config
-    from spindlecosim.orchestrator.monolithic import coupled_model
+    from spindlecosim.orchestrator.cosim.monolithic import coupled_model
 
     cfg = load_config(overrides={"operating": {"thermal_effect": False}})
     cs = coupled_model(cfg)

@@ -1,4 +1,4 @@
-"""Angular-contact ball bearing sets (models/bearing.py): Jones-Harris quasi-static model against the
+"""Angular-contact ball bearing sets (models/bearing/): Jones-Harris quasi-static model against the
 classic rigid-preload formulas, equilibrium, speed and thermal trends, stiffness against finite
 differences, dynamic restoring force, friction heat."""
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from spindlecosim.models import bearing as brg
-from spindlecosim.models import hertz
+from spindlecosim.models.bearing import contact as hertz
 from spindlecosim.models.lubricant import LUBRICANTS, ZERO_CELSIUS
 
 G13 = brg.bearing_by_name("7013C")

@@ -5,9 +5,9 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from spindlecosim.models.bearing import Expansions, dynamic_force, friction_heat
-from spindlecosim.orchestrator import system
+from spindlecosim.orchestrator.config import system
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.fmu_host import FmuInstance
+from spindlecosim.orchestrator.cosim.host import FmuInstance
 
 FORCES = ["F_x", "F_y", "F_z", "M_y", "M_z"]
 STIFF = [f"K_{i}_{j}" for i in range(1, 6) for j in range(1, 6)]

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from spindlecosim.orchestrator.bifurcation import motion_table, plot_bifurcation, run_bifurcation, sweep_points
+from spindlecosim.orchestrator.studies.bifurcation import motion_table, plot_bifurcation, run_bifurcation, sweep_points
 from spindlecosim.orchestrator.config import load_config
 
 
@@ -29,7 +29,7 @@ def test_tiny_speed_sweep_is_period_one_resumes_and_plots(built_fmus, tmp_path):
 
 
 def test_quick_report_writes_every_kind_of_figure_and_the_summary(built_fmus, tmp_path):
-    from spindlecosim.orchestrator.report import make_report
+    from spindlecosim.orchestrator.studies.report import make_report
 
     summary = make_report(load_config(), tmp_path / "report", built_fmus["SpindleFMU"].parent, quick=True,
                           executor="serial")

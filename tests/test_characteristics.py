@@ -1,5 +1,5 @@
 """Thermo-mechanical loop (paper Fig. 5) and bearing characteristics with/without thermal effect
-(paper Figs. 12-15): orchestrator/quasistatic.py and orchestrator/characteristics.py."""
+(paper Figs. 12-15): models/thermomechanics.py and orchestrator/studies/characteristics.py."""
 
 import csv
 import math
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from spindlecosim.models.bearing import NO_EXPANSION, friction_heat, solve_set
-from spindlecosim.orchestrator import system
-from spindlecosim.orchestrator.characteristics import CSV_COLUMNS, bearing_characteristics
+from spindlecosim.orchestrator.config import system
+from spindlecosim.orchestrator.studies.characteristics import CSV_COLUMNS, bearing_characteristics
 from spindlecosim.models.thermal import default_thermal_unit
 from spindlecosim.orchestrator.config import ConfigError, load_config
-from spindlecosim.orchestrator.quasistatic import (RPM, ThermalEquilibriumError, build_model, thermal_equilibrium,
+from spindlecosim.models.thermomechanics import (RPM, ThermalEquilibriumError, thermal_equilibrium,
                                                    thermal_transient)
 
 TOL = 1e-4  # K, loop tolerance used here
@@ -31,16 +31,16 @@ def cfg():
 
 @pytest.fixture(scope="module")
 def model(cfg):
-    return build_model(cfg)
+    return system.thermomechanical_model(cfg)
 
 
 @pytest.fixture(scope="module")
 def eq2000(cfg, model):
-    return thermal_equilibrium(cfg, 2000 * RPM, 500.0, tol=TOL, model=model)
+    return thermal_equilibrium(model, 2000 * RPM, 500.0, tol=TOL)
 
 
 def test_thermal_network_uses_the_bearing_models_geometry(cfg, model):
-    """The network's bearings are the bearing model's (7016C: 19 balls in models/bearing.py, where
+    """The network's bearings are the bearing model's (7016C: 19 balls in models/bearing/, where
     the network's own default assumes 16), and each set sits on its configured seat."""
     geo = model.network.geometry
     for name in ("front", "rear"):
@@ -57,7 +57,7 @@ def test_a_thermal_unit_with_other_bearings_is_refused(cfg):
     """The network's own default unit assumes 16 balls for the 7016C: heat and expansions would then
     refer to another bearing than the one solved, so building the loop on it must fail."""
     with pytest.raises(ConfigError, match="front set"):
-        build_model(cfg, default_thermal_unit())
+        system.thermomechanical_model(cfg, default_thermal_unit())
 
 
 def test_equilibrium_energy_balance(eq2000):
@@ -70,7 +70,7 @@ def test_equilibrium_energy_balance(eq2000):
 def test_no_thermal_is_exactly_the_nonthermal_bearing_state(cfg, model):
     """thermal=False: zero expansions, lubricant at ambient - the bearing model's own state, bit for bit."""
     w = 2000 * RPM
-    eq = thermal_equilibrium(cfg, w, 500.0, thermal=False, model=model)
+    eq = thermal_equilibrium(model, w, 500.0, thermal=False)
     assert eq.iterations == 0
     assert np.all(eq.temperatures == cfg.ambient_temperature)
     for name, st in eq.sets.items():
@@ -85,8 +85,8 @@ def test_no_thermal_is_exactly_the_nonthermal_bearing_state(cfg, model):
 def test_at_rest_the_thermal_state_is_the_cold_state(cfg, model):
     """No speed, no friction heat: the loop must stay at ambient with zero expansions (so thermal=False
     is the zero-heat limit of thermal=True: expansions are referred to the ambient)."""
-    hot = thermal_equilibrium(cfg, 0.0, 500.0, model=model)
-    cold = thermal_equilibrium(cfg, 0.0, 500.0, thermal=False, model=model)
+    hot = thermal_equilibrium(model, 0.0, 500.0)
+    cold = thermal_equilibrium(model, 0.0, 500.0, thermal=False)
     assert hot.total_heat == 0.0
     np.testing.assert_allclose(hot.temperatures, cfg.ambient_temperature, rtol=0, atol=1e-9)
     for name in hot.sets:
@@ -95,7 +95,7 @@ def test_at_rest_the_thermal_state_is_the_cold_state(cfg, model):
 
 def test_loop_is_a_fixed_point(cfg, model, eq2000):
     """One more Fig. 5 iteration from the converged temperatures moves them by less than the tolerance."""
-    again = thermal_equilibrium(cfg, 2000 * RPM, 500.0, tol=TOL, model=model, max_iter=1,
+    again = thermal_equilibrium(model, 2000 * RPM, 500.0, tol=TOL, max_iter=1,
                                 initial_temperatures=eq2000.temperatures)
     assert again.iterations == 1
     assert np.max(np.abs(again.temperatures - eq2000.temperatures)) < TOL
@@ -104,7 +104,7 @@ def test_loop_is_a_fixed_point(cfg, model, eq2000):
 
 def test_more_speed_more_heat_and_every_node_hotter(cfg, model, eq2000):
     """Viscous (Palmgren M_v ~ (nu n)^(2/3)) and load torque both rise with speed: more heat, every node hotter."""
-    eqs = [thermal_equilibrium(cfg, rpm * RPM, 500.0, tol=TOL, model=model) for rpm in (1000, 1500)] + [eq2000]
+    eqs = [thermal_equilibrium(model, rpm * RPM, 500.0, tol=TOL) for rpm in (1000, 1500)] + [eq2000]
     heats = [e.total_heat for e in eqs]
     assert heats[0] < heats[1] < heats[2]
     for a, b in zip(eqs[:-1], eqs[1:]):
@@ -120,7 +120,7 @@ def test_thermal_runaway_raises_a_clear_error(cfg, model):
     temperature; at 4000 rpm no equilibrium exists inside the lubricant law's range. The error
     must name speed and preload."""
     with pytest.raises(ThermalEquilibriumError, match=r"4000 rpm.*preload 500 N"):
-        thermal_equilibrium(cfg, 4000 * RPM, 500.0, model=model)
+        thermal_equilibrium(model, 4000 * RPM, 500.0)
 
 
 @pytest.fixture(scope="module")
@@ -221,8 +221,8 @@ def test_thermal_effect_direction_in_this_model(tiny):
 def test_transient_starts_cold(cfg, model):
     """The warm-up starts at ambient with zero expansions, so its first bearing state is the non-thermal
     one (cold, viscous lubricant: the largest heat), and one 30 s step barely warms the massive parts."""
-    tr = thermal_transient(cfg, 2000 * RPM, 60.0, 30.0, 500.0, model=model)
-    cold = thermal_equilibrium(cfg, 2000 * RPM, 500.0, thermal=False, model=model)
+    tr = thermal_transient(model, 2000 * RPM, 60.0, 30.0, 500.0)
+    cold = thermal_equilibrium(model, 2000 * RPM, 500.0, thermal=False)
     assert tr.times.tolist() == [0.0, 30.0, 60.0]
     assert np.all(tr.temperatures[0] == cfg.ambient_temperature)
     for name in ("front", "rear"):
@@ -235,7 +235,7 @@ def test_transient_starts_cold(cfg, model):
 def test_transient_tends_to_the_equilibrium(cfg, model, eq2000):
     """After ~9 time constants (tau ~ 2.2 h for this unit) the warm-up is within 0.5 K of
     thermal_equilibrium at every node, and the rear housing (paper Fig. 10) warms monotonically."""
-    tr = thermal_transient(cfg, 2000 * RPM, 20 * 3600.0, 300.0, 500.0, model=model)
+    tr = thermal_transient(model, 2000 * RPM, 20 * 3600.0, 300.0, 500.0)
     assert np.max(np.abs(tr.temperatures[-1] - eq2000.temperatures)) < 0.5
     assert np.all(np.diff(tr.rear_housing_temperature) > 0)
     for name in ("front", "rear"):
@@ -247,9 +247,9 @@ def test_default_spring_preload_has_equilibria_over_the_papers_speeds_and_keeps_
     force, with or without thermal growth, so heat cannot build up preload: an equilibrium exists at
     4000 rpm (the top of the paper's sweeps), and every set carries exactly the 500 N preload."""
     cfg = load_config()
-    model = build_model(cfg)
+    model = system.thermomechanical_model(cfg)
     for rpm in (1000.0, 4000.0):
-        hot = thermal_equilibrium(cfg, rpm * RPM, 500.0, tol=TOL, model=model)
+        hot = thermal_equilibrium(model, rpm * RPM, 500.0, tol=TOL)
         assert hot.heat_to_ambient == pytest.approx(hot.total_heat, rel=1e-6)
         for name in ("front", "rear"):
             assert abs(hot.sets[name].result.force[0]) == pytest.approx(500.0, rel=1e-9)
@@ -262,9 +262,9 @@ def test_default_thermal_effect_lowers_the_contact_angles_at_fixed_preload_force
     out radially makes both contact angles smaller - the paper's Fig. 12 direction - and, with
     Q = F_a / (Z sin alpha) and a smaller angle, the ball loads larger (the paper reports smaller)."""
     cfg = load_config()
-    model = build_model(cfg)
-    hot = thermal_equilibrium(cfg, 2000 * RPM, 500.0, tol=TOL, model=model)
-    cold = thermal_equilibrium(cfg, 2000 * RPM, 500.0, thermal=False, model=model)
+    model = system.thermomechanical_model(cfg)
+    hot = thermal_equilibrium(model, 2000 * RPM, 500.0, tol=TOL)
+    cold = thermal_equilibrium(model, 2000 * RPM, 500.0, thermal=False)
     for name in ("front", "rear"):
         e = hot.sets[name].expansions
         assert 2 * e.ball + e.inner_ring - e.outer_ring > 0

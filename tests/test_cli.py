@@ -51,7 +51,7 @@ def test_compare_overlays_measured_data_and_rejects_unitless_files(tmp_path, cap
 
 def test_fmus_are_rebuilt_when_built_from_another_configuration(tmp_path):
     from spindlecosim.fmus.build import FINGERPRINT_FILE
-    from spindlecosim.orchestrator.cosim import ensure_fmus
+    from spindlecosim.orchestrator.cosim.runner import ensure_fmus
 
     fmus = tmp_path / "fmus"
     ensure_fmus(None, fmus, False)

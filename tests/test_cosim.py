@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.cosim import CouplingSettings, run_coupled
-from spindlecosim.orchestrator.monolithic import run_monolithic
-from spindlecosim.orchestrator.results import load_result
+from spindlecosim.orchestrator.cosim.runner import CouplingSettings, run_coupled
+from spindlecosim.orchestrator.cosim.monolithic import run_monolithic
+from spindlecosim.orchestrator.cosim.results import load_result
 
 
 def relative_rms_error(result, t_mono, y_mono, name="spindle.nose.y"):

@@ -1,4 +1,4 @@
-"""Resistances and Nusselt correlations (models/heat_transfer.py) against independent values.
+"""Resistances and Nusselt correlations (models/thermal/heat_transfer.py) against independent values.
 
 Reference numbers are hand calculations at the stated arguments (written out as literals, not
 re-derived from the code), textbook values, or independent numerical integrations.
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from spindlecosim.models import heat_transfer as ht
+from spindlecosim.models.thermal import heat_transfer as ht
 
 
 # ---------------------------------------------------------------- conduction (Table 2, 3)

@@ -1,4 +1,4 @@
-"""Hertz point contact (models/hertz.py) against closed forms, textbook numbers and an independent
+"""Hertz point contact (models/bearing/contact.py) against closed forms, textbook numbers and an independent
 numerical integration of the elliptic integrals."""
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from spindlecosim.models import hertz
+from spindlecosim.models.bearing import contact as hertz
 
 E_STEEL, NU_STEEL = 207e9, 0.3
 

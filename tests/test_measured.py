@@ -10,7 +10,7 @@ import os
 import numpy as np
 import pytest
 
-from spindlecosim.orchestrator.measured import (ComparisonError, MeasuredDataError, compare, plot_comparison,
+from spindlecosim.orchestrator.studies.measured import (ComparisonError, MeasuredDataError, compare, plot_comparison,
                                                 read_measured_csv, write_comparison_csv)
 
 ZERO_C = 273.15

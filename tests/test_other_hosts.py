@@ -18,9 +18,9 @@ from libcosimpy.CosimObserver import CosimObserver  # noqa: E402
 from libcosimpy.CosimSlave import CosimLocalSlave  # noqa: E402
 
 from spindlecosim.orchestrator.config import load_config  # noqa: E402
-from spindlecosim.orchestrator.connections import default_connections  # noqa: E402
-from spindlecosim.orchestrator.cosim import CouplingSettings, build_master  # noqa: E402
-from spindlecosim.orchestrator.fmu_host import FmuInstance  # noqa: E402
+from spindlecosim.orchestrator.cosim.connections import default_connections  # noqa: E402
+from spindlecosim.orchestrator.cosim.runner import CouplingSettings, build_master  # noqa: E402
+from spindlecosim.orchestrator.cosim.host import FmuInstance  # noqa: E402
 
 log_output_level(CosimLogLevel.WARNING)
 

@@ -8,7 +8,7 @@ from fmpy.validation import validate_fmu
 
 from spindlecosim.models.spindle import NewmarkStepper, SpindleModel, static_deflection
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.fmu_host import FmuError, FmuInstance
+from spindlecosim.orchestrator.cosim.host import FmuError, FmuInstance
 
 
 def test_spindle_fmu_validates_without_problems(built_fmus):

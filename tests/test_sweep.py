@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from spindlecosim.orchestrator import sweep as sw
-from spindlecosim.orchestrator.sweep import (PointRecord, StopSweep, SweepDefinitionError, grid, load_sweep,
+from spindlecosim.orchestrator import sweeps as sw
+from spindlecosim.orchestrator.sweeps import (PointRecord, StopSweep, SweepDefinitionError, grid, load_sweep,
                                              point_key, run_sweep, validate_points)
 
 N_TRANSIENT = 2000
@@ -166,7 +166,7 @@ _KILL_SCRIPT = """
 import sys, importlib
 sys.path[:0] = [{tests!r}, {root!r}]
 mod = importlib.import_module({module!r})
-from spindlecosim.orchestrator.sweep import run_sweep
+from spindlecosim.orchestrator.sweeps import run_sweep
 if __name__ == "__main__":
     run_sweep(mod.logistic_tail, {points!r}, {out!r}, params={params!r}, executor={executor!r}, workers=2)
 """

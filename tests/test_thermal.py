@@ -1,4 +1,4 @@
-"""Transient thermal network (models/thermal.py): integrator, energy balance, physics, errors."""
+"""Transient thermal network (models/thermal/): integrator, energy balance, physics, errors."""
 
 import math
 
@@ -271,7 +271,7 @@ def test_constant_resistances_of_the_default_unit_match_hand_values(net, steady)
 
 
 def test_convective_edges_are_wired_to_the_right_areas_gaps_and_temperatures(net, steady):
-    from spindlecosim.models.heat_transfer import air_properties
+    from spindlecosim.models.thermal.heat_transfer import air_properties
 
     inp, t = steady
     g = dict(zip(net.edge_names, net.conductances(t, inp)))

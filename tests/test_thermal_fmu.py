@@ -5,9 +5,9 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from spindlecosim.models import thermal
-from spindlecosim.orchestrator import system
+from spindlecosim.orchestrator.config import system
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.fmu_host import FmuInstance
+from spindlecosim.orchestrator.cosim.host import FmuInstance
 
 HEAT = {"front.heat_inner": 12.0, "front.heat_outer": 9.0, "front.heat_spin": 2.0,
         "rear.heat_inner": 15.0, "rear.heat_outer": 11.0, "rear.heat_spin": 3.0}

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from spindlecosim.orchestrator.config import load_config
-from spindlecosim.orchestrator.warmup import constant_heat_warmup, coupled_warmup
+from spindlecosim.orchestrator.studies.warmup import constant_heat_warmup, coupled_warmup
 
 
 def test_constant_heat_warmup_approaches_its_steady_state_monotonically():

@@ -1,0 +1,231 @@
+"""Dynamic restoring force of a set about a quasi-static operating point (paper Eq. 12, 16-19):
+:func:`prepare_dynamic` precomputes a :class:`DynamicState`, :func:`dynamic_force` evaluates the force
+and its tangent for an inner-ring displacement, optionally with ball passage. Conventions: see
+:mod:`spindlecosim.models.bearing`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import contact as hertz
+from .balls import _Context, _solve_balls
+from .geometry import Expansions, _range_error
+from .quasistatic import SetResult
+from .stiffness import _b_matrices
+
+
+# --------------------------------------------------------------------------------------------------
+# Dynamic restoring force (paper Eq. 16-19)
+# --------------------------------------------------------------------------------------------------
+
+DYNAMIC_METHODS = ("paper", "geometric")
+
+
+class DynamicState:
+    """Everything :func:`dynamic_force` needs, precomputed at a quasi-static operating point (global
+    frame). Build it with :func:`prepare_dynamic`."""
+
+    __slots__ = ("method", "ball_passage", "q0", "count", "cage_speed", "z", "psi0", "grid_step", "n_grid",
+                 "table", "arrays", "li0", "cf", "fx0", "fast")
+
+
+def paper_thermal_approach(expansions: Expansions) -> float:
+    """delta_t = eps_b + (eps_ir - eps_or)/2 [m] (paper Eq. 12), the thermal term of Eq. 17."""
+    return expansions.ball + 0.5 * (expansions.inner_ring - expansions.outer_ring)
+
+
+def prepare_dynamic(result: SetResult, method: str = "paper", ball_passage: bool = False,
+                    grid_per_ball: int = 40, thermal_approach: float = 0.0) -> DynamicState:
+    """Precompute the dynamic restoring force of a set about ``result`` (its operating point q0).
+
+    ``method="paper"`` (paper Eq. 16-19): contact angles frozen at the quasi-static inner angles,
+    one combined inner+outer constant K_n per ball, delta_T = delta_s + delta_d with the static
+    approach delta_s = (Q_i/K_n)^(2/3) (so that q = q0 returns the quasi-static force; the thermal
+    approach of Eq. 12/17 is already inside it because the quasi-static state was solved with the
+    expansions), delta_d the projection of the ring displacement on the contact normal (Eq. 16),
+    force only when delta_T > 0. Unloaded balls keep their (negative) gap. To follow Eq. 17 to the
+    letter instead, solve the quasi-static state WITHOUT expansions and pass ``thermal_approach`` =
+    :func:`paper_thermal_approach` (added to every ball's delta_s; paper method only) - never both.
+
+    ``method="geometric"``: the inner groove centre is displaced with the ring, the loaded contact
+    angle is recomputed from it (A - X), the ball centre follows linearly, X = X0 + G (A - A0)
+    with G = dX/dA of the quasi-static solution (so the balls' centrifugal force and gyroscopic
+    moment stay in), and Q = K_i delta_i^1.5 with the true inner deflection. At q0 it returns the
+    quasi-static force and the quasi-static stiffness exactly.
+
+    ``ball_passage``: balls at psi_j = psi_j0 + omega_cage t (varying compliance at Z omega_cage);
+    the operating point is then tabulated over ``grid_per_ball * Z`` azimuths (exact at the nodes,
+    which contain the balls' positions at t = 0) and interpolated linearly in psi.
+    """
+    if method not in DYNAMIC_METHODS:
+        raise ValueError(f"method = {method!r}: allowed {DYNAMIC_METHODS}")
+    if thermal_approach and method != "paper":
+        raise ValueError("thermal_approach is the paper's Eq. 17 term and only applies to method='paper'")
+    if not math.isfinite(thermal_approach) or abs(thermal_approach) > 1e-3:
+        raise _range_error("prepare_dynamic", "thermal_approach", thermal_approach, "[-1e-3, 1e-3]", "m")
+    if int(grid_per_ball) < 1:
+        raise _range_error("prepare_dynamic", "grid_per_ball", grid_per_ball, "integers >= 1")
+    ctx = result._ctx
+    bset = result.bearing_set
+    z = bset.bearing.n_balls
+    st = DynamicState()
+    st.method, st.ball_passage = method, bool(ball_passage)
+    st.q0 = result.ring_displacement.copy()
+    st.count = bset.count
+    st.cage_speed = result.cage_speed
+    st.z = z
+    st.psi0 = ctx.psi.copy()
+    st.li0 = ctx.Li0
+    st.cf = bset.preload_mode == "constant_force"
+    st.fx0 = float(result.force[0])
+    t = bset.transform
+    if ball_passage:
+        n_grid = int(grid_per_ball) * z
+        psi = 2.0 * math.pi * np.arange(n_grid) / n_grid
+        gctx = _Context(bset, result.speed, result.expansions, offset=ctx.offset, psi=psi)
+        a1, a2 = gctx.groove_centres(result._q_loc)
+        rows = _dynamic_rows(gctx, _solve_balls(gctx, a1, a2), method, t)
+        rows[:, 0] += thermal_approach if method == "paper" else 0.0
+        st.table = np.ascontiguousarray(np.concatenate([rows, rows[:1]], axis=0))   # periodic closure
+        st.grid_step = 2.0 * math.pi / n_grid
+        st.n_grid = n_grid
+        st.arrays = None
+    else:
+        st.table = None
+        rows = _dynamic_rows(ctx, result._balls, method, t)
+        rows[:, 0] += thermal_approach if method == "paper" else 0.0
+        st.arrays = _split_rows(rows, method, bset.count)
+    st.fast = st.table is None and not st.cf and method == "paper"
+    return st
+
+
+def _dynamic_rows(ctx: _Context, balls, method: str, t: np.ndarray) -> np.ndarray:
+    """Per-ball constants of the dynamic force in the global frame, one row per ball."""
+    b = _b_matrices(ctx) * t[None, None, :]                          # dA/dq_global, (n, 2, 5)
+    n = b.shape[0]
+    loaded = balls["loaded"]
+    if method == "paper":
+        kn = hertz.combined_constant(balls["ki"], balls["ko"])
+        ds = np.where(loaded, (balls["qi"] / kn) ** (2.0 / 3.0), np.minimum(balls["delta_i"], 0.0))
+        if ctx.omega == 0.0:
+            ds = np.where(loaded, ds, np.minimum(np.hypot(balls["a1"], balls["a2"]) - ctx.Li0 - ctx.Lo0, 0.0))
+        p = balls["si"][:, None] * b[:, 0, :] + balls["ci"][:, None] * b[:, 1, :]   # n_i^T B, Eq. 16
+        return np.column_stack([ds, kn, p])                           # 7 columns
+    g = balls["g"].copy()
+    ki = balls["ki"].copy()
+    dki = balls["dki_dalpha"].copy()
+    if ctx.omega == 0.0:
+        # unloaded balls at rest: the ball rides on the line of centres against the outer groove
+        atot = np.hypot(balls["a1"], balls["a2"])
+        nl = ~loaded
+        na1, na2 = balls["a1"][nl] / atot[nl], balls["a2"][nl] / atot[nl]
+        fac = ctx.Lo0 / atot[nl]
+        g[nl, 0, 0], g[nl, 0, 1] = fac * na2 * na2, -fac * na1 * na2
+        g[nl, 1, 0], g[nl, 1, 1] = -fac * na1 * na2, fac * na1 * na1
+        ki[nl] = hertz.combined_constant(balls["ki"][nl], balls["ko"][nl])
+        dki[nl] = 0.0
+    c = np.einsum("nab,nbk->nak", np.eye(2)[None] - g, b)           # d = d0 + C dq, C = (I - G) B
+    d0 = np.stack([balls["a1"] - balls["x1"], balls["a2"] - balls["x2"]], axis=1)
+    return np.column_stack([d0, c.reshape(n, 10), b.reshape(n, 10), ki, dki, balls["si"], balls["ci"]])  # 26
+
+
+def _split_rows(rows: np.ndarray, method: str, count: int) -> tuple:
+    """Contiguous per-ball arrays of a row table, in the order the kernels use them."""
+    cc = np.ascontiguousarray
+    if method == "paper":
+        pg = cc(rows[:, 2:7])
+        kn = cc(rows[:, 1])
+        return (cc(rows[:, 0]), kn, pg, cc(-count * pg.T), 1.5 * count * kn, cc(pg.T))
+    return (cc(rows[:, 0]), cc(rows[:, 1]), cc(rows[:, 2:7]), cc(rows[:, 7:12]), cc(rows[:, 12:17]),
+            cc(rows[:, 17:22]), cc(rows[:, 22]), cc(rows[:, 23]), cc(rows[:, 24]), cc(rows[:, 25]))
+
+
+def _arrays_at(state: DynamicState, time: float) -> tuple:
+    if state.table is None:
+        return state.arrays
+    u = ((state.psi0 + state.cage_speed * time) % (2.0 * math.pi)) / state.grid_step
+    i0 = u.astype(np.intp)
+    np.minimum(i0, state.n_grid - 1, out=i0)
+    lo = state.table[i0]
+    rows = lo + (u - i0)[:, None] * (state.table[i0 + 1] - lo)
+    if state.method == "paper":
+        pg = rows[:, 2:7]
+        return rows[:, 0], rows[:, 1], pg, (-state.count) * pg.T, (1.5 * state.count) * rows[:, 1], pg.T
+    return (rows[:, 0], rows[:, 1], rows[:, 2:7], rows[:, 7:12], rows[:, 12:17], rows[:, 17:22],
+            rows[:, 22], rows[:, 23], rows[:, 24], rows[:, 25])
+
+
+def _kernel(state: DynamicState, arr: tuple, dq: np.ndarray, tangent: bool):
+    """Global force of the set and its tangent for the displacement dq about the operating point."""
+    if state.method == "paper":
+        ds, kn, pg, pgt_neg, kn15, pgt = arr
+        pos = np.maximum(ds + pg @ dq, 0.0)
+        sq = np.sqrt(pos)
+        force = pgt_neg @ (kn * pos * sq)
+        if not tangent:
+            return force, None
+        return force, (pgt * (kn15 * sq)) @ pg
+    d01, d02, c1, c2, b1, b2, ki0, ka, s0, c0 = arr
+    n = state.count
+    d1 = d01 + c1 @ dq
+    d2 = d02 + c2 @ dq
+    ln = np.hypot(d1, d2)
+    si, ci = d1 / ln, d2 / ln
+    pos = np.maximum(ln - state.li0, 0.0)
+    sq = np.sqrt(pos)
+    p15 = pos * sq
+    kc = ki0 + ka * (si * c0 - ci * s0)        # K_i linear in sin(a_i - a_i0): exact slope at q0
+    q = kc * p15
+    force = -n * ((q * si) @ b1 + (q * ci) @ b2)
+    if not tangent:
+        return force, None
+    ql = q / ln
+    # -df/dd = Q' n n^T + (Q/L) t t^T + e n t^T = (Q/L) I + (Q' - Q/L) n n^T + e n t^T
+    e = p15 * ka * (ci * c0 + si * s0) / ln
+    si_, ci_ = si[:, None], ci[:, None]
+    u = ((1.5 * kc * sq - ql)[:, None]) * (si_ * c1 + ci_ * c2) + e[:, None] * (ci_ * c1 - si_ * c2)
+    p = si_ * b1 + ci_ * b2
+    return force, n * ((b1.T * ql) @ c1 + (b2.T * ql) @ c2 + p.T @ u)
+
+
+def dynamic_force(state: DynamicState, q_ring, time: float = 0.0, tangent: bool = True):
+    """Restoring force of the set on the shaft for the ABSOLUTE inner-ring displacement ``q_ring``
+    [x, y, z, phi_y, phi_z] (global, same meaning as ``SetResult.ring_displacement``), at ``time``
+    [s] (only used with ball passage). Returns (F [5], K [5x5]) with K = -dF/dq the tangent stiffness
+    at q_ring (None if ``tangent`` is False), so that F(q') ~ F - K (q' - q) nearby (paper Eq. 16-19).
+
+    Constant-force sets: the floating outer ring keeps the set's axial force, so the axial coordinate
+    is solved per call (Newton, a few iterations) and the tangent is condensed (zero axial row/column).
+
+    Cost (7013C, 19 balls, development machine, force + tangent): paper method ~17 us, with ball
+    passage ~56 us; geometric ~87 us, with ball passage ~124 us; constant-force sets ~4x more.
+    """
+    if state.fast:
+        ds, kn, pg, pgt_neg, kn15, pgt = state.arrays
+        pos = np.maximum(ds + pg @ (q_ring - state.q0), 0.0)
+        sq = np.sqrt(pos)
+        force = pgt_neg @ (kn * pos * sq)
+        if not tangent:
+            return force, None
+        return force, (pgt * (kn15 * sq)) @ pg
+    arr = _arrays_at(state, time)
+    dq = np.asarray(q_ring, dtype=float) - state.q0
+    if not state.cf:
+        return _kernel(state, arr, dq, tangent)
+    dq = dq.copy()
+    dq[0] = 0.0
+    for _ in range(30):
+        f, k = _kernel(state, arr, dq, True)
+        r = f[0] - state.fx0
+        if abs(r) <= 1e-10 * (abs(state.fx0) + 1.0) or k[0, 0] <= 0.0:
+            break
+        dq[0] += r / k[0, 0]
+    if not tangent:
+        return f, None
+    kc = k - np.outer(k[:, 0], k[0, :]) / k[0, 0] if k[0, 0] > 0 else k.copy()
+    kc[0, :] = 0.0
+    kc[:, 0] = 0.0
+    return f, kc

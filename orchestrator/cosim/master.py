@@ -1,0 +1,231 @@
+"""The co-simulation master algorithm: fixed coupling intervals over FMU instances and a
+connection table (see :mod:`spindlecosim.orchestrator.connections`).
+
+Fast loop (every ``fast_step``): the instances of ``fast_order`` exchange the ``fast`` connections.
+``scheme="gauss-seidel"`` steps them in order, each with inputs taken from the outputs already
+updated in this interval (bearing sets first: their forces and tangent stiffness at q(t), then the
+spindle); ``scheme="jacobi"`` sets every input from the outputs at the start of the interval, then
+steps all. Slow loop (every ``slow_every`` fast steps): ``slow`` connections, averaged sources
+(bearing losses) over the slow interval, then the instances of ``slow_order`` (thermal network).
+
+The master knows FMI and the table, not the physics.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time as wallclock
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .connections import Connection
+from .host import FmuError
+
+log = logging.getLogger(__name__)
+
+
+class DivergenceError(RuntimeError):
+    """A coupled state became NaN or exploded; the partial result holds the last good state."""
+
+
+@dataclass
+class Recording:
+    """Samples of named variables ("instance.variable") at the output interval and once per
+    revolution (the ``strobe`` every ``strobe_every`` fast steps)."""
+
+    names: list
+    times: list = field(default_factory=list)
+    values: list = field(default_factory=list)
+    strobe_times: list = field(default_factory=list)
+    strobe_values: list = field(default_factory=list)
+
+    def arrays(self):
+        return (np.array(self.times), np.array(self.values).reshape(len(self.times), len(self.names)),
+                np.array(self.strobe_times), np.array(self.strobe_values).reshape(len(self.strobe_times), len(self.names)))
+
+
+class Master:
+    def __init__(self, instances: dict, connections: list[Connection], fast_order, slow_order=(),
+                 fast_step: float = 1e-4, slow_every: int = 0, scheme: str = "gauss-seidel",
+                 record=(), output_every: int = 1, strobe_every: int = 0, explode_limit: float = 1.0):
+        if scheme not in ("gauss-seidel", "jacobi"):
+            raise ValueError(f"scheme = {scheme!r}: allowed 'gauss-seidel' or 'jacobi'")
+        if not fast_step > 0:
+            raise ValueError(f"fast_step = {fast_step} s must be > 0")
+        self.instances = instances
+        self.fast_order = list(fast_order)
+        self.slow_order = list(slow_order)
+        self.fast_step = fast_step
+        self.slow_every = int(slow_every)
+        self.scheme = scheme
+        self.output_every = max(1, int(output_every))
+        self.strobe_every = int(strobe_every)
+        self.explode_limit = explode_limit
+        for c in connections:
+            for which in ("source", "target"):
+                inst, var = c.split(which)
+                if inst not in instances:
+                    raise ValueError(f"connection {c.source} -> {c.target}: no instance {inst!r}")
+                if var not in instances[inst].vr:
+                    raise ValueError(f"connection {c.source} -> {c.target}: instance {inst!r} has no variable {var!r}")
+        self.connections = list(connections)
+        # output buffers: every connected source and every recorded variable, per instance
+        self.out_names = {name: [] for name in instances}
+        for c in self.connections:
+            inst, var = c.split("source")
+            if var not in self.out_names[inst]:
+                self.out_names[inst].append(var)
+        self.record_names = list(record)
+        for full in self.record_names:
+            inst, _, var = full.partition(".")
+            if inst not in instances or var not in instances[inst].vr:
+                raise ValueError(f"recorded variable {full!r} does not exist")
+            if var not in self.out_names[inst]:
+                self.out_names[inst].append(var)
+        self.out_refs = {n: instances[n].refs(v) for n, v in self.out_names.items()}
+        self.buffers = {n: np.zeros(len(v)) for n, v in self.out_names.items()}
+        self._pos = {(n, v): i for n, names in self.out_names.items() for i, v in enumerate(names)}
+        self.inputs = {}
+        for rate in ("fast", "slow"):
+            for name in instances:
+                conns = [c for c in self.connections if c.rate == rate and c.split("target")[0] == name]
+                if conns:
+                    refs = instances[name].refs([c.split("target")[1] for c in conns])
+                    src = [(c.split("source")[0], self._pos[c.split("source")]) for c in conns]
+                    avg = [c.average for c in conns]
+                    # gather plan: per source instance, positions in its buffer and in the input vector
+                    plan = {}
+                    for k, (inst, pos) in enumerate(src):
+                        plan.setdefault(inst, ([], []))
+                        plan[inst][0].append(pos)
+                        plan[inst][1].append(k)
+                    plan = [(inst, np.array(p), np.array(k)) for inst, (p, k) in plan.items()]
+                    self.inputs[(rate, name)] = (refs, src, avg, plan, any(avg))
+        self._avg_sum = {}
+        self._avg_count = 0
+        self._record_pos = [(full.partition(".")[0], self._pos[tuple(full.split(".", 1))]) for full in self.record_names]
+        self.recording = Recording(self.record_names)
+        self.time = 0.0
+        self.step_count = 0
+        self.timing = {"fmi": 0.0, "master": 0.0}
+
+    # -- data exchange -------------------------------------------------------------------------
+    def _read(self, name):
+        refs = self.out_refs[name]
+        if refs:
+            self.buffers[name][:] = self.instances[name].get_reals(refs)
+
+    def _set(self, rate, name):
+        entry = self.inputs.get((rate, name))
+        if entry is None:
+            return
+        refs, src, avg, plan, averaged = entry
+        values = np.empty(len(refs))
+        for inst, positions, slots in plan:
+            values[slots] = self.buffers[inst][positions]
+        if averaged and self._avg_count:
+            for k, ((inst, pos), a) in enumerate(zip(src, avg)):
+                if a:
+                    values[k] = self._avg_sum[(inst, pos)] / self._avg_count
+        self.instances[name].set_reals(refs, values.tolist())
+
+    def _accumulate(self):
+        for (rate, _), (refs, src, avg, _plan, _any) in self.inputs.items():
+            if rate != "slow":
+                continue
+            for key, a in zip(src, avg):
+                if a:
+                    self._avg_sum[key] = self._avg_sum.get(key, 0.0) + float(self.buffers[key[0]][key[1]])
+        self._avg_count += 1
+
+    def _record(self, strobe: bool):
+        row = [float(self.buffers[inst][pos]) for inst, pos in self._record_pos]
+        if self.step_count % self.output_every == 0:
+            self.recording.times.append(self.time)
+            self.recording.values.extend(row)
+        if strobe:
+            self.recording.strobe_times.append(self.time)
+            self.recording.strobe_values.extend(row)
+
+    def _check(self):
+        for name in self.fast_order:
+            b = self.buffers[name]
+            if not np.all(np.isfinite(b)):
+                raise DivergenceError(f"instance {name!r} produced a non-finite output at t = {self.time:.9g} s")
+        spindle = self.buffers.get(self.fast_order[-1])
+        if spindle is not None and spindle.size and np.max(np.abs(spindle)) > self.explode_limit:
+            raise DivergenceError(
+                f"instance {self.fast_order[-1]!r} output exceeds {self.explode_limit} at t = {self.time:.9g} s "
+                "(an exploding coupled state: shorten the coupling interval or use interface-Jacobian coupling)")
+
+    # -- running -------------------------------------------------------------------------------
+    def initialize(self, parameters: dict):
+        """Initialize every instance with its parameters {instance: {name: value}}: the slow
+        instances first, then the fast ones in order, each receiving in initialization mode the
+        inputs its sources have already produced (so the spindle can start from the static
+        equilibrium on the bearings' initial forces and stiffness)."""
+        order = self.slow_order + self.fast_order
+        order += [n for n in self.instances if n not in order]
+        for name in order:
+            inst = self.instances[name]
+            inst.initialize(parameters.get(name, {}), inputs=lambda n=name: (self._set("slow", n), self._set("fast", n)))
+            self._read(name)
+        self._record(strobe=self.strobe_every > 0)
+
+    def step_fast(self):
+        t, h = self.time, self.fast_step
+        t0 = wallclock.perf_counter()
+        if self.scheme == "jacobi":
+            for name in self.fast_order:
+                self._set("fast", name)
+            for name in self.fast_order:
+                self.instances[name].do_step(t, h)
+            for name in self.fast_order:
+                self._read(name)
+        else:
+            for name in self.fast_order:
+                self._set("fast", name)
+                self.instances[name].do_step(t, h)
+                self._read(name)
+        self.timing["fmi"] += wallclock.perf_counter() - t0
+        self.step_count += 1
+        self.time = t + h
+        self._check()
+        self._accumulate()
+        if self.slow_every and self.step_count % self.slow_every == 0:
+            self.step_slow()
+        strobe = self.strobe_every > 0 and self.step_count % self.strobe_every == 0
+        self._record(strobe)
+
+    def step_slow(self):
+        h_slow = self.slow_every * self.fast_step
+        t_start = self.time - h_slow
+        for name in self.slow_order:
+            self._set("slow", name)
+            self.instances[name].do_step(t_start, h_slow)
+            self._read(name)
+        self._avg_sum.clear()
+        self._avg_count = 0
+        for name in self.fast_order:  # slow results (expansions) reach the fast instances
+            self._set("slow", name)
+
+    def run(self, stop_time: float, progress=None):
+        """Step until ``stop_time``; ``progress(fraction)`` is called about 100 times."""
+        n = int(round((stop_time - self.time) / self.fast_step))
+        every = max(1, n // 100)
+        start = wallclock.perf_counter()
+        for k in range(n):
+            self.step_fast()
+            if progress and (k + 1) % every == 0:
+                progress((k + 1) / n)
+        self.timing["wall"] = wallclock.perf_counter() - start
+        self.timing["master"] = self.timing["wall"] - self.timing["fmi"]
+
+    def close(self):
+        for inst in self.instances.values():
+            inst.close()
+
+
+__all__ = ["Master", "DivergenceError", "Recording", "FmuError"]

@@ -1,0 +1,183 @@
+"""One operating point of a bifurcation sweep through the FMUs, and the sweep itself.
+
+A point runs the co-simulation (spindle + bearing sets) for ``transient`` + ``sampled`` shaft
+revolutions and keeps the once-per-revolution (Poincare) samples of the five nose DOFs over the
+sampled revolutions, the amplitude spectrum of the nose y displacement, and the motion label.
+With the thermal effect on, the bearings carry the thermal expansions and lubricant temperature of
+the thermo-mechanical equilibrium at that operating point (paper Fig. 5 loop); off, the reference
+temperature everywhere - the paper's two cases.
+
+The point function is a module-level function of a plain dict, so the sweep engine can send it to
+worker processes or to a Dask cluster.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..cosim.connections import DOF_NAMES
+
+NOSE = [f"spindle.nose.{d}" for d in DOF_NAMES]
+
+
+def bifurcation_point(point: dict, *, fmu_dir: str, config: str | None = None, transient_revolutions: int = 150,
+                      sampled_revolutions: int = 100, fast_per_revolution: int = 16, lyapunov: bool = False) -> dict:
+    """Run one operating point ``point`` = {speed_rpm, eccentricity_um, preload_N, thermal}; the
+    keywords are the same for every point of a sweep. ``lyapunov``: also the largest Lyapunov
+    exponent [1/s] from the monolithic model (see analysis.lyapunov_of_coupled_spindle)."""
+    point = dict(point, fmu_dir=fmu_dir, config=config, transient_revolutions=transient_revolutions,
+                 sampled_revolutions=sampled_revolutions, fast_per_revolution=fast_per_revolution,
+                 lyapunov=lyapunov)
+    from ..analysis import amplitude_spectrum, classify_motion
+    from ..config import load_config
+    from ..cosim.runner import CouplingSettings, ensure_fmus, run_window
+
+    cfg = load_config(point.get("config"), {"operating": {
+        "speed_rpm": float(point["speed_rpm"]), "eccentricity_um": float(point["eccentricity_um"]),
+        "preload_N": float(point["preload_N"]), "thermal_effect": False}})
+    per_rev = int(point.get("fast_per_revolution", 16))
+    settings = CouplingSettings(fast_per_revolution=per_rev, output_per_revolution=per_rev)
+    paths = ensure_fmus(point.get("config"), point["fmu_dir"], False)
+    eq = None
+    housing = float("nan")
+    inputs = None
+    if point.get("thermal"):
+        from ...models.thermomechanics import bearing_fmu_inputs, thermal_equilibrium
+        from ..config import system
+
+        eq = thermal_equilibrium(system.thermomechanical_model(cfg))
+        housing = float(eq.rear_housing_temperature)
+        inputs = bearing_fmu_inputs(eq)
+    n_tr, n_s = int(point["transient_revolutions"]), int(point["sampled_revolutions"])
+    rev = 2 * math.pi / cfg.speed
+    res = run_window(cfg, paths, settings, n_tr + n_s, inputs)
+    t, v, ts, vs = res.time, res.values, res.strobe_time, res.strobe_values
+    idx = [res.names.index(n) for n in NOSE]
+    keep = ts > n_tr * rev - 0.5 * rev / per_rev
+    poincare = vs[keep][:, idx]
+    dense = t > n_tr * rev - 1e-12
+    y = v[dense, idx[1]]
+    f, amp = amplitude_spectrum(y, rev / per_rev)
+    exponent = None
+    if point.get("lyapunov"):
+        from ..analysis import lyapunov_of_coupled_spindle
+        from ..cosim.monolithic import coupled_model
+
+        exp_obj = None if eq is None else {name: st.expansions for name, st in eq.sets.items()}
+        exponent = float(lyapunov_of_coupled_spindle(coupled_model(cfg, exp_obj), n_s).exponent)
+    # the exponent (per second) decides the cases the Poincare set leaves open; per revolution for the rule
+    motion = classify_motion(poincare[:, 1:3], lyapunov=None if exponent is None else exponent * rev)
+    out = {
+        "poincare": poincare, "spectrum_frequency": f, "spectrum_amplitude": amp,
+        "motion": str(motion), "period": int(motion.n or 0),
+        "nose_y_mean": float(y.mean()), "nose_y_half_pp": float(0.5 * np.ptp(y)),
+        "rear_housing_temperature": housing,
+    }
+    if exponent is not None:
+        out["lyapunov"] = exponent
+    return out
+
+
+AXES = {"speed": "speed_rpm", "eccentricity": "eccentricity_um", "preload": "preload_N"}
+AXIS_UNITS = {"speed_rpm": "rpm", "eccentricity_um": "µm", "preload_N": "N"}
+
+
+def sweep_points(cfg, axis: str, values, thermal_cases=(False, True)) -> list[dict]:
+    """Points of a one-parameter sweep: ``axis`` (speed, eccentricity or preload) over ``values`` in
+    user units, the other two at the configuration's operating point, for each thermal case."""
+    from ..sweeps import grid
+
+    if axis not in AXES:
+        raise ValueError(f"axis = {axis!r}: allowed {', '.join(AXES)}")
+    base = {"speed_rpm": cfg.speed * 30 / math.pi, "eccentricity_um": cfg.eccentricity * 1e6, "preload_N": cfg.preload}
+    base[AXES[axis]] = [float(v) for v in values]
+    return grid(thermal=list(thermal_cases), **base)
+
+
+def run_bifurcation(cfg, points, out_dir, fmu_dir, config_path=None, transient_revolutions: int = 150,
+                    sampled_revolutions: int = 100, fast_per_revolution: int = 16, lyapunov: bool = False,
+                    executor: str = "local", workers=None, scheduler_address=None, progress=None):
+    """Run (or resume) a sweep of :func:`bifurcation_point`; the FMUs are built once, here."""
+    from ..cosim.runner import ensure_fmus
+    from ..sweeps import run_sweep
+
+    for name, v in (("transient_revolutions", transient_revolutions), ("sampled_revolutions", sampled_revolutions)):
+        if int(v) < (1 if name == "sampled_revolutions" else 0):
+            raise ValueError(f"{name} = {v}: allowed integers >= {1 if name == 'sampled_revolutions' else 0}")
+    ensure_fmus(config_path, fmu_dir, False)
+    params = {"fmu_dir": str(Path(fmu_dir).resolve()), "config": None if config_path is None else str(Path(config_path).resolve()),
+              "transient_revolutions": int(transient_revolutions), "sampled_revolutions": int(sampled_revolutions),
+              "fast_per_revolution": int(fast_per_revolution), "lyapunov": bool(lyapunov)}
+    return run_sweep(bifurcation_point, points, out_dir, params=params, executor=executor, workers=workers,
+                     scheduler_address=scheduler_address, progress=progress)
+
+
+def plot_bifurcation(result, axis_key: str, out_dir, dof: int = 1, max_order: float = 6.0) -> list[Path]:
+    """For each thermal case: bifurcation diagram (Poincare points of nose DOF ``dof`` against the
+    swept parameter, coloured by motion type) above the 3-D spectrum (waterfall of the nose y
+    amplitude spectrum in shaft orders), paper Figs. 17-21 / 28-32 / 40-43 / 49-52. Writes PNG and
+    the bifurcation data as CSV beside it."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    dof_name = DOF_NAMES[dof]
+    colours = {"period-1": "tab:blue", "quasi-periodic": "tab:green", "chaotic": "tab:red", "uncertain": "tab:gray"}
+    for thermal in (False, True):
+        recs = [r for r in result.ok() if bool(r.point["thermal"]) == thermal]
+        if not recs:
+            continue
+        recs.sort(key=lambda r: r.point[axis_key])
+        fig = plt.figure(figsize=(9, 9))
+        ax = fig.add_subplot(2, 1, 1)
+        rows = []
+        for r in recs:
+            x = r.point[axis_key]
+            pts = np.asarray(r.result["poincare"])[:, dof]
+            label = str(r.result["motion"])
+            c = colours.get(label, "tab:orange" if label.startswith("period") else "k")
+            ax.plot(np.full(pts.size, x), pts * (1e6 if dof < 3 else 1e3), ".", ms=2, color=c)
+            rows.extend((x, k, p) for k, p in enumerate(pts))
+        handles = [plt.Line2D([], [], ls="", marker="o", color=c, label=k) for k, c in colours.items()]
+        handles.append(plt.Line2D([], [], ls="", marker="o", color="tab:orange", label="period-n, n > 1"))
+        ax.legend(handles=handles, fontsize=7, loc="best")
+        unit = "µm" if dof < 3 else "mrad"
+        ax.set(xlabel=f"{axis_key.split('_')[0]} [{AXIS_UNITS[axis_key]}]", ylabel=f"nose {dof_name} [{unit}]",
+               title=f"bifurcation diagram, {'with' if thermal else 'without'} thermal effect (Poincaré, once per revolution)")
+        ax.grid(alpha=0.3)
+        ax3 = fig.add_subplot(2, 1, 2, projection="3d")
+        for r in recs:
+            f = np.asarray(r.result["spectrum_frequency"])
+            a = np.asarray(r.result["spectrum_amplitude"])
+            shaft = r.point["speed_rpm"] / 60.0
+            order = f / shaft
+            keep = order <= max_order
+            ax3.plot(order[keep], np.full(keep.sum(), r.point[axis_key]), a[keep] * 1e6, lw=0.7, color="tab:blue")
+        ax3.set(xlabel="frequency / shaft frequency", ylabel=f"{axis_key.split('_')[0]} [{AXIS_UNITS[axis_key]}]",
+                zlabel="amplitude [µm]", title="3-D spectrum of nose y")
+        fig.tight_layout()
+        stem = f"bifurcation_{axis_key}_{dof_name}_{'thermal' if thermal else 'nothermal'}"
+        png = out / f"{stem}.png"
+        fig.savefig(png, dpi=110)
+        plt.close(fig)
+        csv_path = out / f"{stem}.csv"
+        with open(csv_path, "w") as fh:
+            fh.write(f"{axis_key},revolution,nose_{dof_name}_{'m' if dof < 3 else 'rad'}\n")
+            for x, k, p in rows:
+                fh.write(f"{x},{k},{p:.9e}\n")
+        paths += [png, csv_path]
+    return paths
+
+
+def motion_table(result, axis_key: str) -> list[tuple]:
+    """(value, thermal, motion label, half peak-to-peak of nose y [m]) for every finished point."""
+    rows = [(r.point[axis_key], bool(r.point["thermal"]), str(r.result["motion"]), float(r.result["nose_y_half_pp"]))
+            for r in result.ok()]
+    return sorted(rows)

@@ -1,0 +1,104 @@
+"""Figures of a run: the paper's four-panel response (time history, spectrum, phase plane with the
+Poincare section) and the nose orbit. Plot functions take results, never run simulations."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..cosim.results import RunResult
+
+
+def amplitude_spectrum(signal, dt: float, window: str = "hann"):
+    """Single-sided amplitude spectrum (amplitude of each sinusoid, window-corrected).
+
+    Returns (frequency [Hz], amplitude in the signal's unit). The mean is removed first.
+    """
+    x = np.asarray(signal, dtype=float)
+    x = x - x.mean()
+    n = x.size
+    w = np.hanning(n) if window == "hann" else np.ones(n)
+    spec = np.fft.rfft(x * w)
+    amp = 2.0 * np.abs(spec) / w.sum()
+    amp[0] /= 2.0
+    return np.fft.rfftfreq(n, dt), amp
+
+
+def _axes():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_response(result: RunResult, variable: str, path, transient_fraction: float = 0.5, title=None):
+    """Paper-style four-panel figure (Figs. 22-27): time history, amplitude spectrum, phase plane
+    with the once-per-revolution Poincare points, and the y-z orbit of the same node."""
+    plt = _axes()
+    t = result.time
+    x = result.series(variable)
+    keep = t >= t[0] + transient_fraction * (t[-1] - t[0])
+    tk, xk = t[keep], x[keep]
+    dt = float(np.median(np.diff(t)))
+    head, _, dof = variable.rpartition(".")
+    velocity_name = f"{head}.v_{dof}"
+    v_all = result.series(velocity_name) if velocity_name in result.names else np.gradient(x, dt)
+    v = v_all[keep]
+    unit = result.units.get(variable, "")
+    scale, su = (1e6, "µm") if unit == "m" else (1.0, unit)
+    fig, ax = plt.subplots(2, 2, figsize=(11, 8))
+    ax[0, 0].plot(tk, xk * scale, lw=0.8)
+    ax[0, 0].set(xlabel="time [s]", ylabel=f"{variable} [{su}]", title="time history")
+    f, a = amplitude_spectrum(xk, dt)
+    ax[0, 1].plot(f, a * scale, lw=0.8)
+    shaft = result.meta.get("speed_rad_s", 0.0) / (2 * math.pi)
+    if shaft:
+        for k in (1, 2, 3):
+            ax[0, 1].axvline(k * shaft, color="k", ls=":", lw=0.7)
+        ax[0, 1].set_xlim(0, min(f[-1], 8 * shaft))
+    ax[0, 1].set(xlabel="frequency [Hz]", ylabel=f"amplitude [{su}]", title="spectrum (dotted: 1x, 2x, 3x)")
+    ax[1, 0].plot(xk * scale, v * scale, lw=0.5, alpha=0.7)
+    if result.strobe_time.size:
+        ts = result.strobe_time
+        ks = ts >= t[0] + transient_fraction * (t[-1] - t[0])
+        xs = result.strobe(variable)[ks]
+        vs = result.strobe(velocity_name)[ks] if velocity_name in result.names else np.interp(ts[ks], tk, v)
+        ax[1, 0].plot(xs * scale, vs * scale, "r.", ms=6, label="Poincaré (once per revolution)")
+        ax[1, 0].legend(loc="upper right", fontsize=8)
+    ax[1, 0].set(xlabel=f"{variable} [{su}]", ylabel=f"d/dt [{su}/s]", title="phase plane")
+    node = variable.rsplit(".", 1)[0]
+    try:
+        y, z = result.series(node + ".y")[keep], result.series(node + ".z")[keep]
+        ax[1, 1].plot(y * 1e6, z * 1e6, lw=0.6)
+        ax[1, 1].set(xlabel="y [µm]", ylabel="z [µm]", title=f"orbit of {node}")
+        ax[1, 1].axis("equal")
+    except KeyError:
+        ax[1, 1].axis("off")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def summary(result: RunResult, variables=None) -> str:
+    """Text summary: status, timing, and per variable mean, peak-to-peak and 1x amplitude."""
+    m = result.meta
+    lines = [f"status: {m.get('status')}  simulated {m.get('simulated_until', 0):.4g} s of "
+             f"{m.get('duration', 0):.4g} s in {m.get('wall_seconds', 0):.2f} s wall"]
+    if m.get("error"):
+        lines.append(f"error: {m['error']}")
+    t = result.time
+    half = t >= t[0] + 0.5 * (t[-1] - t[0]) if t.size else slice(None)
+    for name in variables or result.names:
+        x = result.series(name)[half]
+        if x.size == 0:
+            continue
+        lines.append(f"  {name:24s} mean {x.mean(): .4e}  p-p {np.ptp(x): .4e}  [{result.units.get(name, '')}]"
+                     "  (second half of the run)")
+    return "\n".join(lines)

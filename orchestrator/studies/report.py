@@ -1,0 +1,150 @@
+"""The paper's set of results from a configuration, as figures with their data and a one-page summary.
+
+``make_report`` runs, in order (each step writes as it finishes; the sweeps resume):
+
+1. bearing characteristics (Figs. 12-15);
+2. a speed sweep with and without thermal effect: bifurcation diagrams and 3-D spectra of the five
+   nose DOFs (Figs. 17-21, 28-32), the largest Lyapunov exponent over speed (Fig. 16), and the motion
+   type of every point;
+3. four-panel responses (time history, spectrum, phase plane with Poincare points, orbit) at chosen
+   speeds (Figs. 22-27, 33-39);
+4. eccentricity (2-200 um) and preload sweeps at several speeds (Figs. 40-43, 49-52);
+5. ``summary.md``: the motion table against speed with and without thermal effect, the chaotic
+   windows, and links to every figure.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+FULL = dict(char_step=500.0, speeds=31, responses=(1400.0, 1800.0, 2720.0, 2800.0, 3900.0),
+            ecc=np.linspace(2.0, 200.0, 12), preload=np.linspace(50.0, 600.0, 12),
+            sweep_speeds=(1000.0, 2000.0, 3000.0, 4000.0), transient=150, sampled=100, lyapunov=100)
+QUICK = dict(char_step=4000.0, speeds=3, responses=(2000.0,), ecc=np.array([2.0, 100.0, 200.0]),
+             preload=np.array([100.0, 600.0]), sweep_speeds=(4000.0,), transient=20, sampled=24, lyapunov=0)
+
+
+def response_run(cfg, fmu_dir, thermal: bool, revolutions: int, per_revolution: int = 32, cfg_path=None):
+    """A RunResult of ``revolutions`` revolutions at the configured point; with ``thermal``, the
+    bearings carry the expansions and lubricant temperature of the thermo-mechanical equilibrium."""
+    from ..cosim.runner import CouplingSettings, ensure_fmus, run_window
+
+    paths = ensure_fmus(cfg_path, fmu_dir, False)
+    settings = CouplingSettings(fast_per_revolution=per_revolution, output_per_revolution=per_revolution)
+    inputs = None
+    if thermal:
+        from ...models.thermomechanics import bearing_fmu_inputs, thermal_equilibrium
+        from ..config import system
+
+        inputs = bearing_fmu_inputs(thermal_equilibrium(system.thermomechanical_model(cfg)))
+    result = run_window(cfg, paths, settings, revolutions, inputs)
+    result.meta["thermal"] = thermal
+    return result
+
+
+def plot_lyapunov(result, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for thermal, style in ((False, "s--"), (True, "o-")):
+        recs = sorted((r for r in result.ok() if bool(r.point["thermal"]) == thermal and "lyapunov" in r.result),
+                      key=lambda r: r.point["speed_rpm"])
+        if recs:
+            ax.plot([r.point["speed_rpm"] for r in recs], [float(r.result["lyapunov"]) for r in recs], style,
+                    label="with thermal effect" if thermal else "without thermal effect")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set(xlabel="speed [rpm]", ylabel="largest Lyapunov exponent [1/s]", title="cf. paper Fig. 16")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def make_report(cfg, out_dir, fmu_dir, cfg_path=None, quick: bool = False, executor: str = "local",
+                workers=None, scheduler_address=None) -> Path:
+    """Write the report into ``out_dir``; returns the path of ``summary.md``."""
+    from .bifurcation import AXES, motion_table, plot_bifurcation, run_bifurcation, sweep_points
+    from .characteristics import bearing_characteristics
+    from .plots import plot_response
+
+    p = QUICK if quick else FULL
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    figures: list[tuple[str, Path]] = []
+
+    log.info("report 1/4: bearing characteristics")
+    ch = bearing_characteristics(cfg, speeds_rpm=tuple(np.arange(0.0, 12000.0 + 1e-9, p["char_step"])),
+                                 preloads_N=(100.0, 500.0, 1000.0) if quick else (50, 100, 200, 300, 500, 750, 1000, 1250, 1500),
+                                 out_dir=out / "characteristics")
+    figures += [("bearing characteristics (Figs. 12-15)", q) for q in ch.paths if str(q).endswith(".png")]
+
+    log.info("report 2/4: speed sweep")
+    sweep_kw = dict(transient_revolutions=p["transient"], sampled_revolutions=p["sampled"], executor=executor,
+                    workers=workers, scheduler_address=scheduler_address)
+    points = sweep_points(cfg, "speed", np.linspace(1000.0, 4000.0, p["speeds"]))
+    speed = run_bifurcation(cfg, points, out / "sweep_speed", fmu_dir, cfg_path, lyapunov=bool(p["lyapunov"]), **sweep_kw)
+    for dof in range(5):
+        figures += [("bifurcation + 3-D spectrum over speed (Figs. 17-21, 28-32)", q)
+                    for q in plot_bifurcation(speed, "speed_rpm", out / "sweep_speed", dof=dof) if str(q).endswith(".png")]
+    if p["lyapunov"]:
+        figures.append(("largest Lyapunov exponent (Fig. 16)", plot_lyapunov(speed, out / "sweep_speed" / "lyapunov.png")))
+
+    log.info("report 3/4: four-panel responses")
+    for rpm in p["responses"]:
+        for thermal in (False, True):
+            c = cfg.with_operating(speed=rpm * math.pi / 30)
+            res = response_run(c, fmu_dir, thermal, p["transient"] + p["sampled"], cfg_path=cfg_path)
+            path = out / "responses" / f"response_{rpm:.0f}rpm_{'thermal' if thermal else 'nothermal'}.png"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            res.save(path.with_suffix(".npz"))
+            plot_response(res, "spindle.nose.y", path, transient_fraction=p["transient"] / (p["transient"] + p["sampled"]),
+                          title=f"{rpm:.0f} rpm, {'with' if thermal else 'without'} thermal effect")
+            figures.append(("four-panel response (Figs. 22-27, 33-39)", path))
+
+    log.info("report 4/4: eccentricity and preload sweeps")
+    for axis, values in (("eccentricity", p["ecc"]), ("preload", p["preload"])):
+        for rpm in p["sweep_speeds"]:
+            c = cfg.with_operating(speed=rpm * math.pi / 30)
+            res = run_bifurcation(c, sweep_points(c, axis, values), out / f"sweep_{axis}_{rpm:.0f}rpm", fmu_dir, cfg_path,
+                                  **sweep_kw)
+            figures += [(f"bifurcation over {axis} at {rpm:.0f} rpm (Figs. {'40-43' if axis == 'eccentricity' else '49-52'})", q)
+                        for q in plot_bifurcation(res, AXES[axis], out / f"sweep_{axis}_{rpm:.0f}rpm", dof=1)
+                        if str(q).endswith(".png")]
+
+    table = motion_table(speed, "speed_rpm")
+    lines = ["# spindle-cosim report", "", f"Configuration: {cfg_path or 'built-in default'}; "
+             f"eccentricity {cfg.eccentricity * 1e6:g} um, preload {cfg.preload:g} N.", "",
+             "## Motion type against speed", "", "| speed [rpm] | without thermal effect | with thermal effect |",
+             "|---|---|---|"]
+    by_speed: dict = {}
+    for value, thermal, label, amp in table:
+        by_speed.setdefault(value, {})[thermal] = f"{label} ({amp * 1e6:.4f} um)"
+    for value in sorted(by_speed):
+        lines.append(f"| {value:.0f} | {by_speed[value].get(False, '-')} | {by_speed[value].get(True, '-')} |")
+    chaotic = {th: [v for v, t, lab, _ in table if t == th and lab == "chaotic"] for th in (False, True)}
+    if p["lyapunov"]:
+        for th in (False, True):
+            chaotic[th] += [r.point["speed_rpm"] for r in speed.ok()
+                            if bool(r.point["thermal"]) == th and float(r.result.get("lyapunov", -1)) > 0]
+    lines += ["", "## Chaotic windows", ""]
+    for th in (False, True):
+        v = sorted(set(chaotic[th]))
+        lines.append(f"- {'with' if th else 'without'} thermal effect: " +
+                     (", ".join(f"{x:.0f} rpm" for x in v) if v else "none found on this grid"))
+    lines += ["", "## Figures", ""]
+    for caption, path in figures:
+        lines.append(f"- {caption}: [{Path(path).relative_to(out)}]({Path(path).relative_to(out)})")
+    summary = out / "summary.md"
+    summary.write_text("\n".join(lines) + "\n")
+    return summary

@@ -1,0 +1,232 @@
+"""The sweep itself: :func:`run_sweep` checks the points and params, creates or checks the folder's
+manifest (under a lock), and hands the points without a file to an executor; :class:`StopSweep`
+stops it cleanly from a progress callback.
+
+Resume and refusal: calling :func:`run_sweep` again with the same arguments computes only the points
+without a file; failed points are computed again only with ``retry_failed=True``; a folder that holds
+a *different* sweep (other points, function or params) is refused, naming the folder and the
+difference, unless ``extend=True`` (which adds the new points to it).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import logging
+import math
+import numbers
+import os
+import pickle
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import numpy as np
+
+from .backends import _cpu_count, _evaluate, _function_name, _run_dask, _run_local
+from .points import point_key, validate_points
+from .progress import LoggingProgress, SweepProgress, _Run
+from .records import (FORMAT, FORMAT_VERSION, LOCKFILE, MANIFEST, POINTS_DIR, SweepDefinitionError, SweepResult,
+                      _now, _read_manifest, _write_json, load_sweep)
+
+log = logging.getLogger(__package__)  # one logger for the package
+
+EXECUTORS = ("local", "serial", "dask")
+
+
+class StopSweep(Exception):
+    """Raise from a progress callback to stop the sweep cleanly: finished points stay saved,
+    :func:`run_sweep` returns the (incomplete) :class:`SweepResult` instead of raising."""
+
+
+# --------------------------------------------------------------------------------------------------
+# the sweep
+
+
+@contextlib.contextmanager
+def _folder_lock(out_dir: Path):
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows: no locking
+        yield
+        return
+    f = open(out_dir / LOCKFILE, "a+")
+    try:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise RuntimeError(f"sweep folder {str(out_dir)!r} is in use by another run_sweep (it holds "
+                               f"{LOCKFILE}); wait for it to finish or use another folder") from None
+        yield
+    finally:
+        f.close()
+
+
+def _jsonable_params(params) -> dict:
+    if params is None:
+        return {}
+    if not isinstance(params, Mapping):
+        raise TypeError(f"params must be a dict of keyword arguments of the point function, got "
+                        f"{type(params).__name__}")
+
+    def conv(x, where):
+        if isinstance(x, os.PathLike):
+            return os.fspath(x)
+        if isinstance(x, (np.generic,)):
+            x = x.item()
+        if x is None or isinstance(x, (bool, int, str)):
+            return x
+        if isinstance(x, float):
+            if not math.isfinite(x):
+                raise ValueError(f"params {where} = {x!r} is not allowed: numbers must be finite")
+            return x
+        if isinstance(x, Mapping):
+            return {str(k): conv(v, f"{where}.{k}") for k, v in x.items()}
+        if isinstance(x, (list, tuple)):
+            return [conv(v, f"{where}[{i}]") for i, v in enumerate(x)]
+        raise TypeError(f"params {where} = {x!r} ({type(x).__name__}) is not allowed: params are recorded in "
+                        "the manifest, so values must be JSON-able (numbers, bools, strings, None, paths, "
+                        "lists and dicts of them)")
+
+    return {str(k): conv(v, str(k)) for k, v in params.items()}
+
+
+def _prepare_folder(out_dir: Path, function: str, params: dict, points: list[dict], extend: bool) -> dict:
+    """Create or check the manifest; return it (with the union of points when extending)."""
+    names = list(points[0])
+    keys = [point_key(p) for p in points]
+    mpath = out_dir / MANIFEST
+    if not mpath.exists():
+        if (out_dir / POINTS_DIR).exists() and any((out_dir / POINTS_DIR).iterdir()):
+            raise SweepDefinitionError(f"{str(out_dir)!r} has point files but no {MANIFEST}: it is not a sweep "
+                                       "folder this version can resume; use another folder")
+        m = {"format": FORMAT, "format_version": FORMAT_VERSION, "function": function, "params": params,
+             "parameters": names, "points": points, "keys": keys, "created_utc": _now(),
+             "updated_utc": _now()}
+        _write_json(mpath, m)
+        return m
+    m = _read_manifest(out_dir)
+    where = f"sweep folder {str(out_dir)!r}"
+    if m["function"] != function:
+        raise SweepDefinitionError(f"{where} holds a sweep of {m['function']}, not of {function}; use "
+                                   "another folder (extend=True only adds points to the same function)")
+    if m["params"] != params:
+        diff = sorted(k for k in set(m["params"]) | set(params) if m["params"].get(k) != params.get(k))
+        raise SweepDefinitionError(f"{where} holds a sweep with other params (differ in {diff}: folder has "
+                                   f"{ {k: m['params'].get(k) for k in diff} }, asked "
+                                   f"{ {k: params.get(k) for k in diff} }); use another folder")
+    if set(m["parameters"]) != set(names):
+        raise SweepDefinitionError(f"{where} holds a sweep over parameters {m['parameters']}, not {names}; "
+                                   "use another folder")
+    old = {point_key(p) for p in m["points"]}
+    new = set(keys)
+    if old == new:
+        return m
+    if not extend:
+        added, dropped = len(new - old), len(old - new)
+        raise SweepDefinitionError(
+            f"{where} holds a different sweep definition: {len(old)} points there, {len(new)} asked, "
+            f"{added} of them not in the folder and {dropped} of the folder's not asked. Use the same points "
+            "to resume, extend=True to add the new points to this sweep, or another folder")
+    extra = [(p, k) for p, k in zip(points, keys) if k not in old]
+    m["points"] = list(m["points"]) + [{n: p[n] for n in m["parameters"]} for p, _ in extra]
+    m["keys"] = [point_key(p) for p in m["points"]]
+    m["updated_utc"] = _now()
+    _write_json(mpath, m)
+    log.info("sweep %s: extended by %d points to %d", out_dir, len(extra), len(m["points"]))
+    return m
+
+
+def _check_picklable(point_function, params):
+    try:
+        return pickle.dumps((point_function, params))
+    except Exception as e:
+        raise TypeError(f"the point function {_function_name(point_function)} cannot be pickled for the "
+                        f"worker processes ({type(e).__name__}: {e}): define it at module level in an "
+                        "importable module and pass its settings in params, or use executor='serial'") from None
+
+
+def run_sweep(point_function: Callable, points, out_dir: str | Path, *, params: Mapping | None = None,
+              executor: str = "local", workers: int | None = None, scheduler_address: str | None = None,
+              progress: Callable[[SweepProgress], None] | None = None, retry_failed: bool = False,
+              extend: bool = False) -> SweepResult:
+    """Evaluate ``point_function(point, **params)`` on every point not yet saved in ``out_dir``.
+
+    Parameters
+    ----------
+    point_function
+        returns a dict of numpy arrays, numbers, bools or strings. For ``"local"`` and ``"dask"`` a
+        module-level function of an importable module (it is pickled to the workers).
+    points
+        list of dicts with the same keys (see :func:`validate_points`, :func:`grid`).
+    out_dir
+        the sweep folder (created if needed). Calling again with the same arguments resumes.
+    params
+        keyword arguments of the point function, the same for every point; JSON-able (recorded in the
+        manifest: a folder with other params is refused).
+    executor
+        ``"local"`` (process pool on this machine), ``"serial"`` (this process) or ``"dask"``.
+    workers
+        processes of the local pool or of the LocalCluster started for ``"dask"`` (default: the usable
+        cores); ignored with ``scheduler_address``.
+    scheduler_address
+        with ``executor="dask"``, the address of a running scheduler (``"tcp://host:8786"``).
+    progress
+        called with a :class:`SweepProgress` after each finished point; default
+        :class:`LoggingProgress`. Raise :class:`StopSweep` in it to stop cleanly.
+    retry_failed
+        compute again the points recorded as failed.
+    extend
+        if ``out_dir`` holds the same function and params but other points, add the new points to it
+        (instead of refusing).
+
+    Returns the folder read back (:func:`load_sweep`). KeyboardInterrupt stops the run after saving
+    every point already received (and is re-raised); nothing partial is left behind.
+    """
+    if executor not in EXECUTORS:
+        raise ValueError(f"executor = {executor!r} is not allowed: choose one of {', '.join(EXECUTORS)}")
+    if not callable(point_function):
+        raise TypeError(f"point_function must be callable, got {type(point_function).__name__}")
+    if workers is not None and (not isinstance(workers, numbers.Integral) or workers < 1):
+        raise ValueError(f"workers = {workers!r} is not allowed: give a positive integer or None (all cores)")
+    if scheduler_address is not None and executor != "dask":
+        raise ValueError(f"scheduler_address is given but executor = {executor!r}: use executor='dask'")
+    points = validate_points(points)
+    params_json = _jsonable_params(params)
+    params = dict(params or {})
+    payload = _check_picklable(point_function, params) if executor == "local" else None
+    function = _function_name(point_function)
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / POINTS_DIR).mkdir(exist_ok=True)
+    with _folder_lock(out_dir):
+        for stale in itertools.chain(out_dir.glob(".*.tmp"), (out_dir / POINTS_DIR).glob(".*.tmp")):
+            stale.unlink()  # left by a killed run; we hold the lock, so nobody is writing it
+        _prepare_folder(out_dir, function, params_json, points, extend)
+        state = load_sweep(out_dir)
+        todo = [r for r in state.records if r.status == "missing" or (retry_failed and r.status == "failed")]
+        run = _Run(out_dir, state, todo, progress if progress is not None else LoggingProgress(name=f"sweep {out_dir}"))
+        if not todo:
+            log.info("sweep %s: all %d points already done (%d failed)", out_dir, len(state), len(state.failures))
+            return state
+        try:
+            if executor == "serial":
+                run.workers = 1
+                run.start()
+                for rec in todo:
+                    run.finish(rec, _evaluate(point_function, rec.point, params))
+            elif executor == "local":
+                n = min(workers or _cpu_count(), len(todo))
+                run.workers = n
+                run.start()
+                _run_local(run, payload, todo, n)
+            else:
+                _run_dask(run, point_function, params, todo, workers, scheduler_address)
+        except StopSweep:
+            log.info("sweep %s: stopped by the progress callback after %d points; run again to resume",
+                     out_dir, run.computed)
+        except KeyboardInterrupt:
+            log.warning("sweep %s: interrupted after %d points of this run; the finished ones are saved, "
+                        "run again to resume", out_dir, run.computed)
+            raise
+    return load_sweep(out_dir)
