@@ -196,6 +196,29 @@ def thermal_equilibrium(model: QuasiStaticModel, speed: float | None = None, pre
     the iterates leave the models' range (lubricant law, air table: thermal runaway).
 
     ``thermal=False``: the non-thermal state (zero expansions, lubricant and nodes at ambient).
+
+    Parameters
+    ----------
+    model : QuasiStaticModel
+        Network, lubricant, operating-point solver; from a configuration by
+        :func:`spindlecosim.orchestrator.config.system.thermomechanical_model`.
+    speed, preload : float, optional
+        [rad/s], [N]; default the model's.
+
+    Returns
+    -------
+    ThermalEquilibrium
+        Node temperatures [K], each set's quasi-static state and heat, the heat balance.
+
+    Examples
+    --------
+    The default system (the paper's spindle) at its default point, 2000 rpm and 500 N:
+
+    >>> from spindlecosim.orchestrator.config import load_config, system
+    >>> from spindlecosim.models.thermomechanics import thermal_equilibrium
+    >>> eq = thermal_equilibrium(system.thermomechanical_model(load_config()))
+    >>> round(eq.rear_housing_temperature - 273.15), round(eq.total_heat)
+    (51, 80)
     """
     t0 = _time.perf_counter()
     speed = model.speed if speed is None else float(speed)

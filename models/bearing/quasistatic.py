@@ -297,6 +297,34 @@ def solve_set(bset: BearingSet, speed: float = 0.0, expansions: Expansions = NO_
     axial external load, in external-load mode); their ``ring_displacement[0]`` is then measured from
     the zero-load touching position. Non-convergence: ``converged`` False and a warning, or
     :class:`BearingConvergenceError` with ``strict``.
+
+    Parameters
+    ----------
+    bset : BearingSet
+        The set: bearing geometry, count, orientation, preload [N] and its mode.
+    speed : float
+        Shaft speed [rad/s], within +-1e5.
+    expansions : Expansions
+        Thermal expansions of ball, inner and outer ring [m] (Eq. 3, 4).
+    external_load, ring_displacement : array of 5, optional
+        Load [N, N m] on, or displacement [m, rad] of, the inner ring (x, y, z, phi_y, phi_z).
+
+    Returns
+    -------
+    SetResult
+        Contact angles [rad] and loads [N] of every ball, the set's force and 5x5 stiffness
+        (Eq. 13-15), ``converged``.
+
+    Examples
+    --------
+    A pair of 7013C bearings, 500 N fixed-position preload, at 2000 rpm:
+
+    >>> import math
+    >>> from spindlecosim.models.bearing import BearingSet, bearing_by_name, solve_set
+    >>> pair = BearingSet(bearing=bearing_by_name("7013C"), count=2, preload=500.0)
+    >>> r = solve_set(pair, speed=2000 * 2 * math.pi / 60)
+    >>> r.converged, round(math.degrees(r.alpha_i.mean()), 1), round(r.axial_stiffness / 1e6)
+    (True, 16.4, 89)
     """
     if external_load is not None and ring_displacement is not None:
         raise ValueError("solve_set: give external_load or ring_displacement, not both")

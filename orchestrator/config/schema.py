@@ -104,6 +104,14 @@ BEARING_SET_SCHEMA = {
 }
 
 
+def si_range(section: str, key: str) -> tuple[float | None, float | None, bool]:
+    """Allowed range ``(lo, hi, lo_open)`` of ``SCHEMA[section][key]``, converted to SI: the one
+    place the FMUs take their min/max (and their own range checks) from."""
+    spec = SCHEMA[section][key]
+    conv = (lambda v: to_si(v, spec.unit)) if spec.unit else (lambda v: v)
+    return (None if spec.lo is None else conv(spec.lo), None if spec.hi is None else conv(spec.hi), spec.lo_open)
+
+
 def _check(where: str, key: str, value: Any, spec: Key) -> Any:
     """Type and range check of one value; returns it converted to SI where it has a unit."""
     name = f"{where}.{key}"
@@ -222,7 +230,33 @@ def default_config_text() -> str:
 
 
 def load_config(path: str | Path | None = None, overrides: dict | None = None) -> SystemConfig:
-    """Load the default configuration, lay the file at ``path`` and then ``overrides`` over it."""
+    """Load the default configuration, lay the file at ``path`` and then ``overrides`` over it.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A TOML file with any subset of the default's keys (units in the key names: ``speed_rpm``,
+        ``preload_N``, ...); ``spindle-cosim config`` prints the default as a template.
+    overrides : dict, optional
+        The same structure as the file, laid over it (used by the CLI's ``--speed`` etc.).
+
+    Returns
+    -------
+    SystemConfig
+        Validated and converted to SI once: speed in rad/s, lengths in m, temperatures in K.
+
+    Raises
+    ------
+    ConfigError
+        Naming the key, its value and the allowed range, before anything runs.
+
+    Examples
+    --------
+    >>> from spindlecosim.orchestrator.config import load_config
+    >>> cfg = load_config(overrides={"operating": {"speed_rpm": 3000}})
+    >>> round(cfg.speed, 2), cfg.preload, [s.name for s in cfg.bearing_sets]
+    (314.16, 500.0, ['front', 'rear'])
+    """
     raw = tomllib.loads(default_config_text())
     if path is not None:
         path = Path(path)
