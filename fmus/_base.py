@@ -27,6 +27,16 @@ DOF_UNITS = ("m", "m", "m", "rad", "rad")
 FORCE_NAMES = ("F_x", "F_y", "F_z", "M_y", "M_z")
 FORCE_UNITS = ("N", "N", "N", "N.m", "N.m")
 
+#: FMI unit -> the display unit users think in (a suffix of orchestrator.config.units, which holds
+#: the conversion): speeds in rpm, lengths (eccentricity, displacements, expansions) in um,
+#: temperatures in degC. The build writes them as displayUnit and DisplayUnit definitions.
+DISPLAY_UNITS = {"rad/s": "rpm", "m": "um", "K": "degC"}
+
+#: allowed range of a variable: (lo, hi, lo_open), as orchestrator.config.schema.si_range gives it;
+#: the build writes lo/hi as min/max and the slave refuses a value set outside (lo itself too when
+#: lo_open: FMI min is inclusive, the model needs lo < value)
+POSITIVE = (0.0, None, True)
+
 
 def stiffness_unit(i: int, j: int) -> str:
     """Unit of K[i, j] = -dF_i/dq_j: N/m, N/rad, N.m/m or N.m/rad."""
@@ -42,12 +52,14 @@ class DocumentedSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.units: dict[str, str] = {}
+        self.display_units: dict[str, str] = {}
+        self.bounds: dict[str, tuple] = {}
 
     # -- declaration helpers --------------------------------------------------------------------
     def _attr(self, name: str) -> str:
         return name.replace(".", "_").replace("[", "_").replace("]", "").replace(",", "_")
 
-    def _register(self, var_cls, name, start, unit, description, causality, variability, initial=None):
+    def _register(self, var_cls, name, start, unit, description, causality, variability, initial=None, bounds=None):
         attr = self._attr(name)
         if not hasattr(self, attr):
             setattr(self, attr, start)
@@ -58,21 +70,46 @@ class DocumentedSlave(Fmi2Slave):
         me = weakref.ref(self)
         kwargs = dict(causality=causality, description=f"[{unit}] {description}" if unit else description,
                       variability=variability,
-                      getter=lambda a=attr: getattr(me(), a), setter=lambda v, a=attr: setattr(me(), a, v))
+                      getter=lambda a=attr: getattr(me(), a),
+                      setter=lambda v, a=attr, n=name: setattr(me(), a, me().checked(n, v)))
         if initial is not None:
             kwargs["initial"] = initial
         var = var_cls(name, start=start, **kwargs)
         self.register_variable(var, nested=False)
-        if unit:
-            self.units[name] = unit
+        self._declare(name, unit, bounds)
+        if bounds is not None:
+            self.checked(name, start)  # the start value must lie in the declared range
         return var
 
-    def parameter(self, name, start, unit, description, kind=Real):
-        return self._register(kind, name, start, unit, description, Fmi2Causality.parameter,
-                              Fmi2Variability.fixed)
+    def _declare(self, name, unit, bounds=None):
+        if unit:
+            self.units[name] = unit
+            if unit in DISPLAY_UNITS:
+                self.display_units[name] = DISPLAY_UNITS[unit]
+        if bounds is not None:
+            self.bounds[name] = bounds
 
-    def input(self, name, start, unit, description):
-        return self._register(Real, name, start, unit, description, Fmi2Causality.input, Fmi2Variability.continuous)
+    def checked(self, name: str, value):
+        """``value`` if it lies in the range declared for ``name`` (modelDescription min/max), else
+        ValueError: the FMU refuses it at the fmi2Set call."""
+        bounds = self.bounds.get(name)
+        if bounds is not None:
+            lo, hi, lo_open = bounds
+            if (lo is not None and (value < lo or (lo_open and value == lo))) or (hi is not None and value > hi):
+                unit = self.units.get(name, "")
+                rng = f"{'(' if lo_open else '['}{lo if lo is not None else '-inf'}, {hi if hi is not None else 'inf'}]"
+                msg = f"{self.modelName} instance {self.instance_name!r}: {name} = {value!r} {unit} is out of range: allowed {rng}"
+                self.log(msg, Fmi2Status.error)
+                raise ValueError(msg)
+        return value
+
+    def parameter(self, name, start, unit, description, kind=Real, bounds=None):
+        return self._register(kind, name, start, unit, description, Fmi2Causality.parameter,
+                              Fmi2Variability.fixed, bounds=bounds)
+
+    def input(self, name, start, unit, description, bounds=None):
+        return self._register(Real, name, start, unit, description, Fmi2Causality.input, Fmi2Variability.continuous,
+                              bounds=bounds)
 
     def output(self, name, unit, description, start=0.0):
         return self._register(Real, name, start, unit, description, Fmi2Causality.output,
@@ -86,8 +123,7 @@ class DocumentedSlave(Fmi2Slave):
         if initial is not None:
             kwargs["initial"] = initial
         self.register_variable(Real(name, start=float(array[index]), **kwargs), nested=False)
-        if unit:
-            self.units[name] = unit
+        self._declare(name, unit)
 
     def input_element(self, name, array, index, unit, description):
         self._register_element(name, array, index, unit, description, Fmi2Causality.input, Fmi2Variability.continuous)
@@ -153,4 +189,4 @@ class DocumentedSlave(Fmi2Slave):
 
 
 __all__ = ["DocumentedSlave", "Real", "Integer", "Boolean", "String", "CONFIG_RESOURCE", "DOF_NAMES", "DOF_UNITS",
-           "FORCE_NAMES", "FORCE_UNITS", "stiffness_unit"]
+           "FORCE_NAMES", "FORCE_UNITS", "stiffness_unit", "DISPLAY_UNITS", "POSITIVE"]

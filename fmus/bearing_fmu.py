@@ -12,12 +12,20 @@ from __future__ import annotations
 
 import math
 
+
+try:  # inside an FMU (resources/ on sys.path): keep the host's own spindlecosim, see fmus/_host_path.py
+    import _spindlecosim_host_path  # noqa: F401
+except ImportError:  # imported by the build, outside an FMU
+    pass
+
 import numpy as np
 
-from spindlecosim.fmus._base import DOF_NAMES, DOF_UNITS, FORCE_NAMES, FORCE_UNITS, DocumentedSlave, String, stiffness_unit
+from spindlecosim.fmus._base import (DOF_NAMES, DOF_UNITS, FORCE_NAMES, FORCE_UNITS, POSITIVE, DocumentedSlave, String,
+                                     stiffness_unit)
 from spindlecosim.models.bearing import Expansions, dynamic_force, friction_heat
 from spindlecosim.orchestrator.config import system
 from spindlecosim.orchestrator.config import load_config
+from spindlecosim.orchestrator.config.schema import si_range
 
 
 
@@ -32,17 +40,20 @@ class BearingFMU(DocumentedSlave):
         cfg = self.cfg
         self.parameter("set_name", cfg.bearing_sets[0].name, "",
                        f"which bearing set of the configuration this instance is: {', '.join(s.name for s in cfg.bearing_sets)}", String)
-        self.parameter("preload", cfg.preload, "N", "axial preload of the set at rest (fixed-position or constant-force, per configuration)")
+        self.parameter("preload", cfg.preload, "N", "axial preload of the set at rest (fixed-position or constant-force, per configuration)",
+                       bounds=si_range("operating", "preload_N"))
         self.q_in = np.zeros(10)
         for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
             self.input_element(f"q_{name}", self.q_in, i, unit, f"inner-ring (shaft) displacement {name} at the set, absolute")
         for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
             self.input_element(f"v_{name}", self.q_in, 5 + i, unit + "/s", f"inner-ring velocity {name} (not used by the undamped contact model)")
-        self.input("speed", cfg.speed, "rad/s", "shaft speed (re-solves the quasi-static state when it changes)")
+        self.input("speed", cfg.speed, "rad/s", "shaft speed (re-solves the quasi-static state when it changes)",
+                   bounds=si_range("operating", "speed_rpm"))
         self.input("eps_ball", 0.0, "m", "thermal expansion of the ball radius, eps_b of paper Eq. 3")
         self.input("eps_inner", 0.0, "m", "radial thermal expansion of the inner raceway, eps_ir of Eq. 4")
         self.input("eps_outer", 0.0, "m", "radial thermal expansion of the outer raceway, eps_or of Eq. 4")
-        self.input("lubricant_temperature", cfg.ambient_temperature, "K", "lubricant temperature for the viscosity in the friction torque")
+        self.input("lubricant_temperature", cfg.ambient_temperature, "K", "lubricant temperature for the viscosity in the friction torque",
+                   bounds=POSITIVE)
         self.reference_out = np.zeros(5)
         for i, (name, unit) in enumerate(zip(DOF_NAMES, DOF_UNITS)):
             self.output_element(f"q_ref_{name}", self.reference_out, i, unit,

@@ -3,8 +3,9 @@
 Each FMU carries in ``resources/``: its slave script, a copy of the ``spindlecosim`` package (so the
 FMU runs the code it was built from; the host's Python needs numpy and scipy only) and the system
 configuration it was built from (``system.toml``). After pythonfmu writes the archive, the model
-description is completed for FMI tools: units (``unit`` attributes and ``UnitDefinitions``) from
-the slave's declarations (outputs are declared ``initial="exact"`` in the slaves, so that
+description is completed for FMI tools: units (``unit`` and ``displayUnit`` attributes,
+``UnitDefinitions`` with BaseUnit and DisplayUnit), min/max and a clean DefaultExperiment from the
+slave's declarations (outputs are declared ``initial="exact"`` in the slaves, so that
 ``fmpy validate`` finds no InitialUnknowns missing).
 """
 
@@ -72,16 +73,69 @@ def _package_tree(dest: Path) -> Path:
     return root
 
 
-def _complete_model_description(fmu: Path, units: dict[str, str]) -> None:
-    """Add unit attributes and UnitDefinitions to the FMU's model description."""
+#: SI base-unit exponents (FMI 2.0 BaseUnit attributes) of the unit symbols the slaves combine with
+#: "." and "/" (e.g. "N.m/rad")
+BASE_UNITS = {"kg": {"kg": 1}, "m": {"m": 1}, "s": {"s": 1}, "K": {"K": 1}, "rad": {"rad": 1}, "1": {},
+              "N": {"kg": 1, "m": 1, "s": -2}, "J": {"kg": 1, "m": 2, "s": -2}, "W": {"kg": 1, "m": 2, "s": -3},
+              "Pa": {"kg": 1, "m": -1, "s": -2}, "Hz": {"s": -1}}
+
+
+def base_unit_exponents(unit: str) -> dict[str, int] | None:
+    """{"kg": 1, "m": 1, "s": -2} for "N"; None for a symbol not in :data:`BASE_UNITS`."""
+    exps: dict[str, int] = {}
+    for k, part in enumerate(unit.split("/")):
+        for sym in part.split("."):
+            if sym not in BASE_UNITS:
+                return None
+            for base, e in BASE_UNITS[sym].items():
+                exps[base] = exps.get(base, 0) + (e if k == 0 else -e)
+    return {b: e for b, e in exps.items() if e}
+
+
+def _xml_number(x) -> str:
+    """Shortest round-trip text of a number ("0", "0.48", "3141.592653589793")."""
+    if isinstance(x, int) and not isinstance(x, bool):
+        return str(x)
+    text = repr(float(x))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def display_conversion(display_unit: str) -> tuple[float, float]:
+    """FMI 2.0 DisplayUnit (factor, offset), display = factor * value + offset, from the SI
+    conversion of the suffix in orchestrator.config.units (SI = display * f + o)."""
+    from spindlecosim.orchestrator.config.units import UNIT_SUFFIXES
+
+    f, o = UNIT_SUFFIXES[display_unit][:2]
+    return 1.0 / f, (-o / f) + 0.0
+
+
+def _complete_model_description(fmu: Path, units: dict[str, str], display_units: dict[str, str] | None = None,
+                                bounds: dict[str, tuple] | None = None) -> None:
+    """Add unit and displayUnit attributes, min/max and UnitDefinitions (with BaseUnit and
+    DisplayUnit) to the FMU's model description, and write the DefaultExperiment's numbers clean
+    (12 significant digits: stopTime="0.48", not "0.48000000000000004")."""
+    display_units = display_units or {}
+    bounds = bounds or {}
     with zipfile.ZipFile(fmu) as z:
         items = {n: z.read(n) for n in z.namelist()}
     root = ET.fromstring(items["modelDescription.xml"])
     used = sorted({u for u in units.values() if u})
+    shown: dict[str, set] = {}
+    for name, d in display_units.items():
+        if units.get(name):
+            shown.setdefault(units[name], set()).add(d)
     if used:
         defs = ET.Element("UnitDefinitions")
         for u in used:
-            ET.SubElement(defs, "Unit", name=u)
+            unit_el = ET.SubElement(defs, "Unit", name=u)
+            exps = base_unit_exponents(u)
+            if exps is None:
+                log.warning("unit %r: no SI base-unit exponents known, written without BaseUnit", u)
+            else:
+                ET.SubElement(unit_el, "BaseUnit", {b: str(e) for b, e in exps.items()})
+            for d in sorted(shown.get(u, ())):
+                factor, offset = display_conversion(d)
+                ET.SubElement(unit_el, "DisplayUnit", name=d, factor=_xml_number(factor), offset=_xml_number(offset))
         # UnitDefinitions must precede LogCategories / ModelVariables
         pos = [i for i, child in enumerate(root) if child.tag in ("LogCategories", "DefaultExperiment", "ModelVariables")][0]
         root.insert(pos, defs)
@@ -92,6 +146,20 @@ def _complete_model_description(fmu: Path, units: dict[str, str]) -> None:
         real = sv.find("Real")
         if real is not None and units.get(name):
             real.set("unit", units[name])
+            if display_units.get(name):
+                real.set("displayUnit", display_units[name])
+        typed = real if real is not None else sv.find("Integer")
+        if typed is not None and name in bounds:
+            lo, hi, _ = bounds[name]  # an open lower bound is written as min too (FMI min is inclusive)
+            if lo is not None:
+                typed.set("min", _xml_number(lo))
+            if hi is not None:
+                typed.set("max", _xml_number(hi))
+    experiment = root.find("DefaultExperiment")
+    if experiment is not None:
+        for key in ("startTime", "stopTime", "stepSize", "tolerance"):
+            if experiment.get(key) is not None:
+                experiment.set(key, _xml_number(float(f"{float(experiment.get(key)):.12g}")))
     ET.indent(root)
     items["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     tmp = fmu.with_suffix(".tmp")
@@ -103,6 +171,12 @@ def _complete_model_description(fmu: Path, units: dict[str, str]) -> None:
 
 def _slave_units(script: Path, model_name: str, config_text: str | None) -> dict[str, str]:
     """Instantiate the slave class once (outside any host) to read its declared units."""
+    return _probe_slave(script, model_name, config_text).units
+
+
+def _probe_slave(script: Path, model_name: str, config_text: str | None):
+    """Instantiate the slave class once (outside any host) to read its declarations (units,
+    display_units, bounds)."""
     import importlib.util
 
     spec = importlib.util.spec_from_file_location(f"_probe_{model_name}", script)
@@ -113,7 +187,7 @@ def _slave_units(script: Path, model_name: str, config_text: str | None) -> dict
         if config_text is not None:
             (Path(res) / "system.toml").write_text(config_text)
         slave = cls(instance_name="probe", resources=res)
-    return slave.units
+    return slave
 
 
 def build_fmus(dest: str | Path = "build/fmus", config: str | Path | None = None, names=None) -> dict[str, Path]:
@@ -140,7 +214,8 @@ def build_fmus(dest: str | Path = "build/fmus", config: str | Path | None = None
             (tmp / "system.toml").write_text(config_text)
             script = tmp / script_name
             shutil.copy2(here / script_name, script)
-            extra = [tmp / "pkg" / "spindlecosim", tmp / "system.toml"]
+            shutil.copy2(here / "_host_path.py", tmp / "_spindlecosim_host_path.py")
+            extra = [tmp / "pkg" / "spindlecosim", tmp / "system.toml", tmp / "_spindlecosim_host_path.py"]
             if is_system:
                 nested = tmp / "fmus"
                 nested.mkdir()
@@ -151,8 +226,8 @@ def build_fmus(dest: str | Path = "build/fmus", config: str | Path | None = None
                 script, dest=dest, project_files=extra,
                 needsExecutionTool="true", canGetAndSetFMUstate="true", canSerializeFMUstate="true",
             )
-            units = _slave_units(here / script_name, model_name, config_text)
-        _complete_model_description(Path(fmu), units)
+            slave = _probe_slave(here / script_name, model_name, config_text)
+        _complete_model_description(Path(fmu), slave.units, slave.display_units, slave.bounds)
         log.info("built %s", fmu)
         built[model_name] = Path(fmu)
     if not names:

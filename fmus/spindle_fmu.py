@@ -15,12 +15,19 @@ from __future__ import annotations
 
 import math
 
+
+try:  # inside an FMU (resources/ on sys.path): keep the host's own spindlecosim, see fmus/_host_path.py
+    import _spindlecosim_host_path  # noqa: F401
+except ImportError:  # imported by the build, outside an FMU
+    pass
+
 import numpy as np
 
 from spindlecosim.fmus._base import (DOF_NAMES, DOF_UNITS, FORCE_NAMES, FORCE_UNITS, Boolean, DocumentedSlave,
                                      Integer, stiffness_unit)
 from spindlecosim.models.spindle import NewmarkStepper, SpindleModel, static_deflection
 from spindlecosim.orchestrator.config import load_config
+from spindlecosim.orchestrator.config.schema import retained_modes_limit, si_range
 
 
 
@@ -34,12 +41,18 @@ class SpindleFMU(DocumentedSlave):
         self.cfg = load_config(self.config_path())
         cfg = self.cfg
         self.set_names = [s.name for s in cfg.bearing_sets]
-        self.parameter("speed", cfg.speed, "rad/s", "spindle speed Omega (constant over the run)")
-        self.parameter("eccentricity", cfg.eccentricity, "m", "pulley mass eccentricity e (unbalance m e Omega^2)")
-        self.parameter("retained_modes", cfg.retained_modes, "", "fixed-interface modes kept by the Craig-Bampton reduction", Integer)
+        self.parameter("speed", cfg.speed, "rad/s", "spindle speed Omega (constant over the run)",
+                       bounds=si_range("operating", "speed_rpm"))
+        self.parameter("eccentricity", cfg.eccentricity, "m", "pulley mass eccentricity e (unbalance m e Omega^2)",
+                       bounds=si_range("operating", "eccentricity_um"))
+        modes_lo, modes_hi, _ = si_range("simulation", "retained_modes")
+        self.parameter("retained_modes", cfg.retained_modes, "", "fixed-interface modes kept by the Craig-Bampton reduction", Integer,
+                       bounds=(modes_lo, min(modes_hi, retained_modes_limit(cfg.spindle)), False))  # and the mesh's
         self.parameter("steps_per_revolution", cfg.steps_per_revolution, "",
-                       "internal Newmark steps per shaft revolution (each doStep is split into whole internal steps)", Integer)
-        self.parameter("rho_inf", cfg.rho_inf, "1", "spectral radius at infinite frequency of the generalised-alpha integrator (1: trapezoidal Newmark)")
+                       "internal Newmark steps per shaft revolution (each doStep is split into whole internal steps)", Integer,
+                       bounds=si_range("simulation", "steps_per_revolution"))
+        self.parameter("rho_inf", cfg.rho_inf, "1", "spectral radius at infinite frequency of the generalised-alpha integrator (1: trapezoidal Newmark)",
+                       bounds=si_range("simulation", "rho_inf"))
         self.parameter("linear_supports", True, "", "true: linear supports of the configuration act on the bearing nodes (standalone); false: bearings come in through the inputs", Boolean)
         self.parameter("gravity_on", True, "", "true: gravity load along -z", Boolean)
         self.parameter("start_static", True, "",

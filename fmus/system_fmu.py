@@ -2,20 +2,31 @@
 
 Its resources hold the subsystem FMUs (SpindleFMU, BearingFMU and, when built, ThermalFMU) and its
 slave runs the project's own master over them (spindlecosim.orchestrator.cosim), with the same
-coupling as ``spindle-cosim run``: ``fmpy simulate SpindleSystem.fmu`` gives the CLI's answer. Each
-doStep advances the master by whole fast coupling intervals (the communication step must be a
-multiple of the fast interval, one revolution / fast_per_revolution).
+coupling as ``spindle-cosim run``: ``fmpy simulate SpindleSystem.fmu`` gives the CLI's answer. The
+master always advances by whole fast coupling intervals (one revolution / fast_per_revolution), so
+the trajectory does not depend on the communication steps. A communication point between two fast
+coupling points (any step size is accepted) is reached by running the master on to the next coupling
+point - the FMU has no inputs, so running ahead is causal - and interpolating the outputs linearly
+between the two coupling points; on a coupling point the outputs are the master's own.
 """
 
 from __future__ import annotations
 
 import math
+
+
+try:  # inside an FMU (resources/ on sys.path): keep the host's own spindlecosim, see fmus/_host_path.py
+    import _spindlecosim_host_path  # noqa: F401
+except ImportError:  # imported by the build, outside an FMU
+    pass
+
 from pathlib import Path
 
 import numpy as np
 
-from spindlecosim.fmus._base import Boolean, DocumentedSlave, Integer, Real, String
+from spindlecosim.fmus._base import POSITIVE, Boolean, DocumentedSlave, Integer, Real, String
 from spindlecosim.orchestrator.config import load_config
+from spindlecosim.orchestrator.config.schema import si_range
 from spindlecosim.orchestrator.cosim.connections import DOF_NAMES, FORCE_NAMES
 from spindlecosim.orchestrator.cosim.runner import CouplingSettings, build_master, fmu_paths
 
@@ -37,12 +48,17 @@ class SpindleSystem(DocumentedSlave):
         # communication step must be a whole number of fast intervals, so the stop time is too)
         revolution = 2 * math.pi / cfg.speed
         self.default_experiment = DefaultExperiment(start_time=0.0, stop_time=16 * revolution, step_size=revolution)
-        self.parameter("speed", cfg.speed, "rad/s", "spindle speed")
-        self.parameter("eccentricity", cfg.eccentricity, "m", "pulley mass eccentricity")
-        self.parameter("preload", cfg.preload, "N", "axial preload of each bearing set")
+        speed_lo, speed_hi, _ = si_range("operating", "speed_rpm")
+        self.parameter("speed", cfg.speed, "rad/s", "spindle speed (> 0: a coupled run needs one)",
+                       bounds=(speed_lo, speed_hi, True))
+        self.parameter("eccentricity", cfg.eccentricity, "m", "pulley mass eccentricity",
+                       bounds=si_range("operating", "eccentricity_um"))
+        self.parameter("preload", cfg.preload, "N", "axial preload of each bearing set",
+                       bounds=si_range("operating", "preload_N"))
         self.parameter("thermal_effect", cfg.thermal_effect, "", "true: coupled thermal network; false: reference temperature everywhere", Boolean)
-        self.parameter("fast_per_revolution", 16, "", "fast (spindle <-> bearing) coupling intervals per revolution", Integer)
-        self.parameter("slow_interval", 1.0, "s", "slow (bearing <-> thermal) coupling interval")
+        self.parameter("fast_per_revolution", 16, "", "fast (spindle <-> bearing) coupling intervals per revolution", Integer,
+                       bounds=(1, None, False))
+        self.parameter("slow_interval", 1.0, "s", "slow (bearing <-> thermal) coupling interval", bounds=POSITIVE)
         self.parameter("interface", "jacobian", "", "bearing force in the spindle step: 'jacobian' (F0 - K (q - q0)) or 'zoh'", String)
         self.parameter("scheme", "gauss-seidel", "", "'gauss-seidel' or 'jacobi'", String)
         self.nose_out = np.zeros(10)
@@ -63,6 +79,10 @@ class SpindleSystem(DocumentedSlave):
 
     def exit_initialization_mode(self):
         try:
+            speed_lo, speed_hi, _ = si_range("operating", "speed_rpm")
+            if not speed_lo < float(self.speed) <= speed_hi:  # in this FMU's own variable and unit
+                raise ValueError(f"parameter speed = {float(self.speed):.6g} rad/s is out of range: allowed "
+                                 f"({speed_lo:.6g}, {speed_hi:.6g}] rad/s")
             cfg = self.cfg.with_operating(speed=float(self.speed), eccentricity=float(self.eccentricity),
                                           preload=float(self.preload), thermal_effect=bool(self.thermal_effect))
             self.settings = CouplingSettings(fast_per_revolution=int(self.fast_per_revolution),
@@ -80,18 +100,35 @@ class SpindleSystem(DocumentedSlave):
 
     def do_step(self, current_time, step_size):
         try:
-            n = step_size / self.master.fast_step
-            steps = int(round(n))
-            if steps < 1 or abs(n - steps) > 1e-6 * max(1.0, n):
-                raise ValueError(f"communication step {step_size:.9g} s must be a whole multiple of the fast "
-                                 f"coupling interval {self.master.fast_step:.9g} s")
-            for _ in range(steps):
-                self.master.step_fast()
+            m = self.master
+            h = m.fast_step
+            if not step_size >= 0:
+                raise ValueError(f"communication step {step_size!r} s must be >= 0")
+            t_end = current_time + step_size
+            tol = 1e-6 * h
+            while m.time < t_end - tol:  # whole fast steps up to the first coupling point >= t_end
+                if m.time + h > t_end + tol:  # this step passes t_end: keep the outputs at its start
+                    self._publish()
+                    self._before = (m.time, self._outputs().copy())
+                m.step_fast()
             self._publish()
+            before = getattr(self, "_before", None)
+            if m.time > t_end + tol and before is not None and before[0] < m.time:
+                w = (t_end - before[0]) / (m.time - before[0])  # linear between the two coupling points
+                self._set_outputs(before[1] + w * (self._outputs() - before[1]))
         except Exception as exc:
-            self.report_failure(current_time, exc)
+            self.report_failure(self.master.time if self.master is not None else current_time, exc)
             raise
         return True
+
+    def _outputs(self) -> np.ndarray:
+        return np.concatenate([self.nose_out, self.force_out.ravel(), self.temperature_out])
+
+    def _set_outputs(self, values) -> None:
+        n1, n2 = self.nose_out.size, self.force_out.size
+        self.nose_out[:] = values[:n1]
+        self.force_out[...] = np.reshape(values[n1:n1 + n2], self.force_out.shape)
+        self.temperature_out[:] = values[n1 + n2:]
 
     def _publish(self):
         b = self.master.buffers["spindle"]

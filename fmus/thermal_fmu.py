@@ -3,8 +3,9 @@
 Inputs: the heat of each bearing set at its inner contacts (Palmgren share), outer contacts and
 spin (inner contact) [W], the speed and the ambient temperature. Each doStep integrates the stiff
 network implicitly (BDF2 started by backward Euler, or backward Euler; conductances updated by
-Picard iteration), in substeps of at most ``max_internal_step``: a step far longer than the thermal
-time constants lands on the steady state. Outputs: every node temperature, the rear housing surface
+Picard iteration), in substeps of at most ``max_internal_step``; a doStep that would need more than
+MAX_UNIFORM_SUBSTEPS of them grows its substeps geometrically (bounded work for any step length), so
+a step far longer than the thermal time constants lands on the steady state. Outputs: every node temperature, the rear housing surface
 temperature (the paper's measurement point, Fig. 10), and per set the thermal expansions the bearing
 model takes (eps_b ball radius, eps_ir inner raceway, eps_or outer raceway) and the lubricant
 temperature for its viscosity.
@@ -14,14 +15,25 @@ from __future__ import annotations
 
 import math
 
+
+try:  # inside an FMU (resources/ on sys.path): keep the host's own spindlecosim, see fmus/_host_path.py
+    import _spindlecosim_host_path  # noqa: F401
+except ImportError:  # imported by the build, outside an FMU
+    pass
+
 import numpy as np
 
-from spindlecosim.fmus._base import DocumentedSlave, String
+from spindlecosim.fmus._base import POSITIVE, DocumentedSlave, String
 from spindlecosim.models import thermal
 from spindlecosim.orchestrator.config import system
 from spindlecosim.orchestrator.config import load_config
+from spindlecosim.orchestrator.config.schema import si_range
 
 SETS = ("front", "rear")
+#: a doStep needing more substeps of max_internal_step than this grows its substeps geometrically
+MAX_UNIFORM_SUBSTEPS = 1000
+SUBSTEP_GROWTH = 1.2  # largest ratio of successive substeps (BDF2 accepts up to 1 + sqrt(2))
+SUBSTEP_FRACTION = 0.05  # a grown substep is at most this fraction of the time elapsed in the doStep
 
 
 class ThermalFMU(DocumentedSlave):
@@ -33,16 +45,17 @@ class ThermalFMU(DocumentedSlave):
         super().__init__(**kwargs)
         self.cfg = load_config(self.config_path())
         cfg = self.cfg
-        self.parameter("initial_temperature", cfg.ambient_temperature, "K", "uniform temperature of every node at t = 0")
-        self.parameter("max_internal_step", 10.0, "s", "largest implicit substep inside one doStep")
+        self.parameter("initial_temperature", cfg.ambient_temperature, "K", "uniform temperature of every node at t = 0",
+                       bounds=POSITIVE)
+        self.parameter("max_internal_step", 10.0, "s", "largest implicit substep inside one doStep", bounds=POSITIVE)
         self.parameter("method", "bdf2", "", "'bdf2' (second order, backward-Euler start) or 'be' (backward Euler, paper Eq. 11)", String)
         self.heat_in = np.zeros((len(SETS), 3))
         for k, s in enumerate(SETS):
             self.input_element(f"{s}.heat_inner", self.heat_in, (k, 0), "W", f"Palmgren friction power at the inner contacts of set {s!r}")
             self.input_element(f"{s}.heat_outer", self.heat_in, (k, 1), "W", f"friction power at the outer contacts of set {s!r}")
             self.input_element(f"{s}.heat_spin", self.heat_in, (k, 2), "W", f"spin friction power of set {s!r} (enters at the inner contact)")
-        self.input("speed", cfg.speed, "rad/s", "shaft speed (convection)")
-        self.input("ambient_temperature", cfg.ambient_temperature, "K", "ambient air temperature")
+        self.input("speed", cfg.speed, "rad/s", "shaft speed (convection)", bounds=si_range("operating", "speed_rpm"))
+        self.input("ambient_temperature", cfg.ambient_temperature, "K", "ambient air temperature", bounds=POSITIVE)
         self.network = system.thermal_network(cfg)
         names = self.network.node_names
         self.temperature_out = np.full(len(names) + 1, cfg.ambient_temperature)
@@ -78,13 +91,28 @@ class ThermalFMU(DocumentedSlave):
     def do_step(self, current_time, step_size):
         try:
             inputs = self._inputs()
-            n = max(1, int(math.ceil(step_size / float(self.max_internal_step) - 1e-12)))
-            dt = step_size / n
+            h = float(self.max_internal_step)
+            n = max(1, int(math.ceil(step_size / h - 1e-12)))
             state = thermal.ThermalState(current_time, self.temperatures.copy(),
                                          None if self.previous_temperatures is None else np.array(self.previous_temperatures),
                                          self.previous_dt)
-            for _ in range(n):
-                state = thermal.step(self.network, state, inputs, dt, method=str(self.method))
+            if n <= MAX_UNIFORM_SUBSTEPS:
+                dt = step_size / n
+                for _ in range(n):
+                    state = thermal.step(self.network, state, inputs, dt, method=str(self.method))
+            else:
+                # a step of more than MAX_UNIFORM_SUBSTEPS substeps (1e10 s would be 1e9 solves):
+                # substeps of max_internal_step at first, then growing with the time elapsed in this
+                # step (by at most SUBSTEP_GROWTH each: BDF2 stays valid), as the transient decays
+                # onto the steady state - a few hundred solves for any step length
+                elapsed, dt = 0.0, h
+                while step_size - elapsed > 1e-12 * step_size:
+                    dt = max(h, min(dt * SUBSTEP_GROWTH, SUBSTEP_FRACTION * elapsed))
+                    remaining = step_size - elapsed
+                    if remaining <= 1.5 * dt:  # land on the communication point without a sliver
+                        dt = remaining if remaining <= dt * SUBSTEP_GROWTH else remaining / 2
+                    state = thermal.step(self.network, state, inputs, dt, method=str(self.method))
+                    elapsed += dt
             self.temperatures = state.temperatures
             self.previous_temperatures = state.previous_temperatures
             self.previous_dt = state.previous_dt

@@ -75,7 +75,7 @@ class Rotor:
     Node ``i`` sits at ``node_positions[i]`` [m] from the first node (the spindle nose).
     """
 
-    def __init__(self, elements, disks=(), shear: bool = True, centrifugal_softening: bool = True):
+    def __init__(self, elements, disks=(), shear: bool = True, centrifugal_softening: bool = False):
         self.elements = tuple(elements)
         if not self.elements:
             raise ValueError("a rotor needs at least one shaft element")

@@ -48,7 +48,7 @@ class SpindleParameters:
     zeta: tuple = (0.1214, 0.0625)
     damping_frequencies: tuple | None = None
     shear: bool = True
-    centrifugal_softening: bool = True
+    centrifugal_softening: bool = False
     gravity: tuple = (0.0, 0.0, -STANDARD_GRAVITY)
     linear_supports_active: bool = True
 

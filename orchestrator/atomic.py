@@ -10,6 +10,17 @@ from pathlib import Path
 from typing import Callable
 
 
+def _default_mode() -> int:
+    """0o666 minus the process umask: the mode a plain ``open(path, "w")`` gives a new file."""
+    try:  # Linux: read it without changing it (os.umask sets it, racing with other threads)
+        with open("/proc/self/status") as f:
+            umask = next(int(line.split()[1], 8) for line in f if line.startswith("Umask:"))
+    except (OSError, StopIteration, ValueError, IndexError):
+        umask = os.umask(0o022)
+        os.umask(umask)
+    return 0o666 & ~umask
+
+
 def atomic_write(path, write: Callable, *, binary: bool = False, fsync: bool = False) -> Path:
     """Call ``write(file_object)`` on a temporary file next to ``path`` (text, newline="" for csv,
     or binary), optionally fsync, then rename it over ``path``."""
@@ -17,6 +28,7 @@ def atomic_write(path, write: Callable, *, binary: bool = False, fsync: bool = F
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.chmod(tmp, _default_mode())  # mkstemp makes 0600; give the file the mode open() would
         with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", newline="")) as f:
             write(f)
             if fsync:

@@ -33,6 +33,64 @@ def _config(args):
     return load_config(args.config, overrides)
 
 
+def _check_option(flag: str, values, lo: float, hi: float, unit: str = "", lo_open: bool = False) -> None:
+    """Refuse an option value outside [lo, hi] (or (lo, hi]) with a message naming the option, the
+    value and the allowed range (a ValueError: exit code 2)."""
+    for value in (values if isinstance(values, (list, tuple)) else [values]):
+        if not math.isfinite(value) or value > hi or value < lo or (lo_open and value == lo):
+            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]{' ' + unit if unit else ''}"
+            raise ValueError(f"{flag} = {value:g} is out of range: allowed {rng}")
+
+
+class _OutputFolder:
+    """``with _OutputFolder("--out", path) as out:`` creates ``path`` (and missing parents), checks up
+    front that a file can be written there (a clear ValueError, exit code 2, instead of an OSError
+    traceback at the end of a long run), and if the command fails removes the folders it created
+    that are still empty."""
+
+    def __init__(self, flag: str, path):
+        self.flag, self.path, self.created = flag, Path(path), []
+
+    def __enter__(self) -> Path:
+        import os
+        import tempfile
+
+        p = self.path
+        while not p.exists() and p != p.parent:
+            self.created.append(p)  # deepest first
+            p = p.parent
+        try:
+            self.path.mkdir(parents=True, exist_ok=True)
+            fd, probe = tempfile.mkstemp(prefix=".write-test.", dir=self.path)
+            os.close(fd)
+            os.remove(probe)
+        except OSError as exc:
+            self._cleanup()
+            reason = exc.strerror or str(exc)
+            raise ValueError(f"{self.flag} {str(self.path)!r}: cannot write there ({reason}); "
+                             f"allowed: a folder you can write to") from None
+        return self.path
+
+    def __exit__(self, kind, exc, tb):
+        if kind is not None:
+            self._cleanup()
+        return False
+
+    def _cleanup(self):
+        for d in self.created:
+            try:
+                d.rmdir()  # only if empty
+            except OSError:
+                break
+
+
+def _schema_range(section: str, key: str) -> tuple[float, float]:
+    from .config.schema import SCHEMA
+
+    spec = SCHEMA[section][key]
+    return spec.lo, spec.hi
+
+
 def cmd_config(args):
     from .config import default_config_text
 
@@ -44,7 +102,8 @@ def cmd_build(args):
     from ..fmus.build import build_fmus
 
     _config(args)  # validate before building
-    built = build_fmus(args.out, args.config)
+    with _OutputFolder("--out", args.out):
+        built = build_fmus(args.out, args.config)
     for name, path in built.items():
         print(f"{name}: {path}")
     return 0
@@ -54,6 +113,11 @@ def cmd_modes(args):
     from .studies.modes import campbell, natural_frequencies, plot_campbell
 
     cfg = _config(args)
+    n_dof = 5 * (len(cfg.spindle.elements) + 1)
+    _check_option("--count", args.count, 1, n_dof, "modes")
+    _check_option("--speeds", args.speeds, *_schema_range("operating", "speed_rpm"), "rpm")
+    if args.campbell:
+        _check_option("--campbell-max", args.campbell_max, 0, _schema_range("operating", "speed_rpm")[1], "rpm", lo_open=True)
     speeds_rpm = args.speeds
     print(f"Natural frequencies of the spindle on linear supports "
           f"({cfg.raw['linear_supports']['radial_stiffness_N_m']:.3g} N/m radial at the bearing nodes), "
@@ -81,20 +145,28 @@ def cmd_modes(args):
 
 
 class _Progress:
-    """One line of progress on stderr: fraction done and time left."""
+    """A tqdm bar on stderr for a fraction done (0..1): percent, elapsed and time left. Quiet when
+    stderr is not a terminal (tqdm's ``disable=None``: a pipe or a file gets no carriage returns).
+    Use it as a context manager: leaving it ends the bar's line (a newline), so the ``status:`` line
+    or an error message printed after it starts on a line of its own."""
 
     def __init__(self, label: str):
-        import time
+        from tqdm import tqdm
 
-        self.label, self.start, self.clock = label, time.perf_counter(), time.perf_counter
+        self._bar = tqdm(total=1.0, desc=label, disable=None, file=sys.stderr, leave=True, dynamic_ncols=True,
+                         bar_format="{desc}: {percentage:5.1f} % |{bar}| elapsed {elapsed}, left {remaining}")
 
     def __call__(self, fraction: float):
-        elapsed = self.clock() - self.start
-        left = elapsed * (1 - fraction) / fraction if fraction > 0 else float("nan")
-        sys.stderr.write(f"\r{self.label}: {100 * fraction:5.1f} %  elapsed {elapsed:6.1f} s  left {left:6.1f} s")
-        if fraction >= 1:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
+        self._bar.update(min(max(fraction, 0.0), 1.0) - self._bar.n)
+
+    def close(self):
+        self._bar.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def cmd_run(args):
@@ -105,14 +177,35 @@ def cmd_run(args):
     settings = CouplingSettings(fast_per_revolution=args.fast_per_rev, slow_interval=args.slow_interval,
                                 scheme=args.scheme, interface=args.coupling,
                                 output_per_revolution=args.output_per_rev)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / "run.npz"
-    result = run_coupled(cfg, args.fmus, args.duration, settings, path, _Progress("co-simulation"), args.config)
+    with _OutputFolder("--out", args.out) as out:
+        path = out / "run.npz"
+        interrupted = None
+        try:
+            with _Progress("co-simulation") as progress:
+                result = run_coupled(cfg, args.fmus, args.duration, settings, path, progress, args.config)
+        except KeyboardInterrupt as exc:  # Ctrl-C: the partial result (status 'interrupted') is written
+            if getattr(exc, "result", None) is None:
+                raise
+            result, interrupted = exc.result, exc
     print(summary(result, [n for n in result.names if n.startswith("spindle.nose")]))
     fig = plot_response(result, "spindle.nose.y", out / "response_nose_y.png",
                         title=f"nose y at {cfg.speed * 30 / math.pi:.0f} rpm, e = {cfg.eccentricity * 1e6:g} µm")
     print(f"result: {path}\nfigure: {fig}")
+    if interrupted is not None:
+        print(f"\ninterrupted: {interrupted}", file=sys.stderr)
+        return 130
+    return 0
+
+
+def cmd_ssp(args):
+    from .cosim.runner import CouplingSettings
+    from .cosim.ssp import write_ssp
+
+    cfg = _config(args)
+    settings = CouplingSettings(fast_per_revolution=args.fast_per_rev, slow_interval=args.slow_interval,
+                                scheme=args.scheme, interface=args.coupling)
+    path = write_ssp(args.config, args.fmus, args.out, cfg.thermal_effect, settings, args.duration, cfg=cfg)
+    print(f"SSP package: {path}")
     return 0
 
 
@@ -121,6 +214,9 @@ def cmd_show(args):
     from .cosim.results import load_result
 
     result = load_result(args.result)
+    unknown = [v for v in args.variables if v not in result.names]
+    if unknown:  # checked before anything is printed or written
+        raise ValueError(f"--variables {' '.join(unknown)}: not in {args.result}; allowed: {', '.join(result.names)}")
     print(summary(result))
     if args.plot:
         out = Path(args.plot)
@@ -136,8 +232,9 @@ def cmd_warmup(args):
 
     cfg = _config(args)
     if args.coupled:
-        res = radial_response_over_time(cfg, args.fmus, args.speeds, args.minutes, args.slow_interval,
-                                        args.window_revolutions, _Progress("warm-up"), cfg_path=args.config)
+        with _Progress("warm-up") as progress:
+            res = radial_response_over_time(cfg, args.fmus, args.speeds, args.minutes, args.slow_interval,
+                                            args.window_revolutions, progress, cfg_path=args.config)
         csv_path, png = write_radial_response(res, args.out)
         print("nose radial response (half peak-to-peak of y, um) against operating time:")
         for (rpm, th), r in sorted(res.items()):
@@ -167,7 +264,16 @@ def cmd_characteristics(args):
     from .studies.characteristics import bearing_characteristics
 
     cfg = _config(args)
-    speeds = np.arange(0.0, args.max_speed + 1e-9, args.speed_step)
+    speed_lo, speed_hi = _schema_range("operating", "speed_rpm")
+    preload_lo, preload_hi = _schema_range("operating", "preload_N")
+    _check_option("--max-speed", args.max_speed, speed_lo, speed_hi, "rpm")
+    _check_option("--speed-step", args.speed_step, 0, speed_hi, "rpm", lo_open=True)
+    _check_option("--preload-sweep-speed", args.preload_sweep_speed, speed_lo, speed_hi, "rpm")
+    _check_option("--speed-sweep-preload", args.speed_sweep_preload, preload_lo, preload_hi, "N")
+    _check_option("--preloads", args.preloads, preload_lo, preload_hi, "N")
+    # integer steps, rounded: 0, 500, 1000 ... exactly (no 1999.9999999999998)
+    n_steps = int(math.floor(args.max_speed / args.speed_step + 1e-9))
+    speeds = np.round(np.arange(n_steps + 1) * args.speed_step, 9)
     res = bearing_characteristics(cfg, speeds_rpm=tuple(speeds), preloads_N=tuple(args.preloads),
                                   speed_for_preload_sweep_rpm=args.preload_sweep_speed,
                                   preload_for_speed_sweep_N=args.speed_sweep_preload, out_dir=args.out)
@@ -182,7 +288,8 @@ def cmd_sweep(args):
     from .studies.bifurcation import AXES, motion_table, plot_bifurcation, run_bifurcation, sweep_points
 
     cfg = _config(args)
-    values = np.linspace(args.start, args.stop, args.points)
+    _check_option("--points", args.points, 1, 100000, "values")
+    values = np.linspace(args.start, args.stop, args.points)  # rounded and range-checked in sweep_points
     cases = {"both": (False, True), "on": (True,), "off": (False,)}[args.thermal_cases]
     points = sweep_points(cfg, args.axis, values, cases)
     executor = "dask" if args.scheduler or args.executor == "dask" else args.executor
@@ -210,21 +317,14 @@ def cmd_report(args):
 
 
 def cmd_compare(args):
-    from .studies.measured import compare, plot_comparison, read_measured_csv, split_unit, write_comparison_csv
+    from .studies.comparison import compare, plot_comparison, read_simulated_csv, write_comparison_csv
+    from .studies.measured import SI_UNIT, read_measured_csv
 
     meas = read_measured_csv(args.measured)
-    sim = read_measured_csv(args.simulated)
-    if args.column is None or args.column == sim.columns[1]:
-        sim_y, sim_unit = sim.y, sim.y_unit
-    elif args.column in sim.extra:
-        sim_y, sim_unit = sim.extra[args.column], sim.extra_units[args.column]
-    else:
-        raise ValueError(f"--column {args.column!r} is not in {args.simulated}; it has {', '.join(sim.columns[1:])}")
-    from .studies.measured import to_si
-
-    si_unit = {"degC": "K", "K": "K", "um": "m", "mm": "m", "m": "m", "rpm": "rad_s", "rad_s": "rad_s"}.get(sim_unit, sim_unit)
-    x_si_unit = {"min": "s", "h": "s", "ms": "s", "s": "s", "rpm": "rad_s", "rad_s": "rad_s"}.get(sim.x_unit, sim.x_unit)
-    cmp = compare(meas, sim.x, sim_y, sim_x_unit=x_si_unit, sim_y_unit=si_unit)
+    thermal = None if args.thermal is None else args.thermal == "on"
+    sim = read_simulated_csv(args.simulated, meas, args.column, args.speed, thermal)
+    print(sim.describe())
+    cmp = compare(meas, sim.x, sim.y, sim_x_unit=SI_UNIT[meas.x_kind], sim_y_unit=SI_UNIT[meas.y_kind])
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     png = plot_comparison(cmp, out / "comparison.png", args.title or f"{meas.y_name}: measured vs simulated",
@@ -280,6 +380,17 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--fmus", type=Path, default=Path("build/fmus"), help="FMU folder, built there if missing (default build/fmus)")
     sp.add_argument("--out", type=Path, default=Path("results"), help="output folder (default results)")
     sp.set_defaults(func=cmd_run)
+
+    sp = sub.add_parser("ssp", help="write the coupled system as an SSP 1.0 package (SystemStructure.ssd + FMUs) for other tools")
+    common(sp)
+    sp.add_argument("--duration", type=float, default=1.0, help="DefaultExperiment stop time [s] (default 1)")
+    sp.add_argument("--fast-per-rev", type=int, default=16, help="fast coupling steps per revolution, kept as an annotation (default 16)")
+    sp.add_argument("--slow-interval", type=float, default=1.0, help="thermal coupling interval [s], kept as an annotation (default 1)")
+    sp.add_argument("--scheme", choices=("gauss-seidel", "jacobi"), default="gauss-seidel", help="ordering, kept as an annotation")
+    sp.add_argument("--coupling", choices=("jacobian", "zoh"), default="jacobian", help="interface treatment ('zoh' drops the tangent connections)")
+    sp.add_argument("--fmus", type=Path, default=Path("build/fmus"), help="FMU folder, built there if missing (default build/fmus)")
+    sp.add_argument("--out", type=Path, default=Path("build/SpindleSystem.ssp"), help="package file (default build/SpindleSystem.ssp)")
+    sp.set_defaults(func=cmd_ssp)
 
     sp = sub.add_parser("show", help="summary and plots of a result file written by 'run'")
     sp.add_argument("result", type=Path, help="result file (.npz)")
@@ -353,7 +464,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("measured", type=Path, help="measured CSV; header with unit suffixes, e.g. time_min,housing_temperature_degC")
     sp.add_argument("--simulated", type=Path, required=True,
                     help="simulated CSV with unit-suffixed headers, e.g. results/warmup.csv or results/fig11_radial_response.csv")
-    sp.add_argument("--column", default=None, help="simulated column to compare (default: its second column)")
+    sp.add_argument("--column", default=None,
+                    help="simulated column to compare (default by name: the measured column's name, else the rear "
+                         "housing surface temperature or the nose radial response); the one taken is printed")
+    sp.add_argument("--speed", type=float, default=None,
+                    help="speed [rpm] of the curve to take from a simulated file with several speeds (fig11 CSV)")
+    sp.add_argument("--thermal", choices=("on", "off"), default=None,
+                    help="thermal_effect rows of a simulated file with both (default on, as on a rig)")
     sp.add_argument("--title", default=None, help="figure title")
     sp.add_argument("--out", type=Path, default=Path("results/compare"), help="output folder (default results/compare)")
     sp.set_defaults(func=cmd_compare)
@@ -386,6 +503,10 @@ def main(argv=None) -> int:
     except RuntimeError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
+    except OSError as exc:  # a file or folder that cannot be written or read (read-only, full disk)
+        where = f" {str(exc.filename)!r}" if exc.filename else ""
+        print(f"error: cannot write or read{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -10,8 +10,8 @@ import os
 import numpy as np
 import pytest
 
-from spindlecosim.orchestrator.studies.measured import (ComparisonError, MeasuredDataError, compare, plot_comparison,
-                                                read_measured_csv, write_comparison_csv)
+from spindlecosim.orchestrator.studies.comparison import compare, plot_comparison, write_comparison_csv
+from spindlecosim.orchestrator.studies.measured import ComparisonError, MeasuredDataError, read_measured_csv
 
 ZERO_C = 273.15
 
@@ -132,9 +132,11 @@ def test_known_offset_gives_that_rms_and_sign_sim_minus_measured(tmp_path):
     assert c.rms_error == pytest.approx(1.5, abs=1e-9)
     assert c.max_abs_error == pytest.approx(1.5, abs=1e-9)
     np.testing.assert_allclose(c.compared_error, 1.5, atol=1e-9)  # simulation is the warmer one
-    # relative to the measured absolute temperature, computed here from the analytic curve
-    expected = np.mean(1.5 / (housing_degC(np.arange(0, 121, 10)) + ZERO_C))
+    # relative to the measured range (a temperature difference scale), never to absolute kelvin
+    measured_degC = housing_degC(np.arange(0, 121, 10))
+    expected = 1.5 / np.ptp(measured_degC)
     assert c.mean_relative_error == pytest.approx(expected, rel=1e-9)
+    assert c.relative_basis == "measured range" and "of the measured range" in c.summary()
 
 
 def test_linear_error_ramp_gives_closed_form_rms(tmp_path):

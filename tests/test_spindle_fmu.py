@@ -81,7 +81,7 @@ def test_spindle_fmu_error_reaches_the_host_with_its_message(built_fmus):
         with pytest.raises(FmuError) as info:
             fmu.initialize({"retained_modes": 999})
         text = str(info.value)
-        assert "spindle-bad" in text and "retained modes = 999" in text
+        assert "spindle-bad" in text and "retained_modes = 999" in text and "out of range" in text
     finally:
         fmu.close()
 

@@ -112,6 +112,11 @@ def si_range(section: str, key: str) -> tuple[float | None, float | None, bool]:
     return (None if spec.lo is None else conv(spec.lo), None if spec.hi is None else conv(spec.hi), spec.lo_open)
 
 
+def retained_modes_limit(spindle: SpindleParameters) -> int:
+    """Most fixed-interface modes the mesh of ``spindle`` has: 5 per node that is not an interface node."""
+    return 5 * (len(spindle.elements) + 1 - len(spindle.interface_nodes))
+
+
 def _check(where: str, key: str, value: Any, spec: Key) -> Any:
     """Type and range check of one value; returns it converted to SI where it has a unit."""
     name = f"{where}.{key}"
@@ -279,6 +284,9 @@ def build_config(raw: dict) -> SystemConfig:
     if unknown:
         raise ConfigError(f"unknown section [{unknown[0]}]; allowed sections: {', '.join(sorted(allowed))}")
     sec = {name: _check_table(name, raw.get(name, {}), schema) for name, schema in SCHEMA.items()}
+    if sec["operating"]["speed_rpm"] == 0.0:  # the key's range includes 0 (FMU inputs at rest), the operating point not
+        raise ConfigError(f"operating.speed_rpm = {raw['operating']['speed_rpm']!r} is out of range: allowed "
+                          f"(0.0, {SCHEMA['operating']['speed_rpm'].hi}] (the coupled system needs a turning spindle)")
 
     try:
         material = material_by_name(sec["spindle"]["material"])
@@ -345,7 +353,7 @@ def build_config(raw: dict) -> SystemConfig:
         zeta=(dmp["zeta1"], dmp["zeta2"]), damping_frequencies=damping_frequencies, shear=sp["shear"],
         centrifugal_softening=sp["centrifugal_softening"], gravity=(0.0, 0.0, -sp["gravity_m_s2"]),
     )
-    n_interior = 5 * (n_nodes - len(spindle.interface_nodes))
+    n_interior = retained_modes_limit(spindle)
     modes = sec["simulation"]["retained_modes"]
     if modes > n_interior:
         raise ConfigError(f"simulation.retained_modes = {modes} is out of range: allowed 0 .. {n_interior} for this mesh")

@@ -7,51 +7,67 @@ loader converts every value once, here, into SI. Nothing inside ``models/`` sees
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
-#: suffix -> (factor, offset): SI = value * factor + offset
-UNIT_SUFFIXES: dict[str, tuple[float, float]] = {
-    "m": (1.0, 0.0),
-    "mm": (1e-3, 0.0),
-    "um": (1e-6, 0.0),
-    "rpm": (2.0 * math.pi / 60.0, 0.0),
-    "rad_s": (1.0, 0.0),
-    "Hz": (1.0, 0.0),
-    "s": (1.0, 0.0),
-    "ms": (1e-3, 0.0),
-    "min": (60.0, 0.0),
-    "kg": (1.0, 0.0),
-    "kg_m2": (1.0, 0.0),
-    "kg_m3": (1.0, 0.0),
-    "N": (1.0, 0.0),
-    "N_m": (1.0, 0.0),
-    "N_s_m": (1.0, 0.0),
-    "Nm_rad": (1.0, 0.0),
-    "Pa": (1.0, 0.0),
-    "GPa": (1e9, 0.0),
-    "degC": (1.0, 273.15),
-    "K": (1.0, 0.0),
-    "deg": (math.pi / 180.0, 0.0),
-    "W": (1.0, 0.0),
-    "J_kgK": (1.0, 0.0),
-    "W_mK": (1.0, 0.0),
-    "W_m2K": (1.0, 0.0),
-    "1_K": (1.0, 0.0),
-    "m_s2": (1.0, 0.0),
-    "cSt": (1e-6, 0.0),
-    "1": (1.0, 0.0),
+class Unit(NamedTuple):
+    """One unit suffix: SI = value * factor + offset; ``kind`` is the quantity it measures."""
+
+    factor: float
+    offset: float
+    kind: str
+
+
+#: The project's one unit table (configuration keys and measured/simulated CSV headers alike):
+#: suffix -> Unit(factor, offset, kind), SI = value * factor + offset
+UNIT_SUFFIXES: dict[str, Unit] = {
+    "m": Unit(1.0, 0.0, "length"),
+    "mm": Unit(1e-3, 0.0, "length"),
+    "um": Unit(1e-6, 0.0, "length"),
+    "rpm": Unit(2.0 * math.pi / 60.0, 0.0, "angular speed"),
+    "rad_s": Unit(1.0, 0.0, "angular speed"),
+    "Hz": Unit(1.0, 0.0, "frequency"),
+    "s": Unit(1.0, 0.0, "time"),
+    "ms": Unit(1e-3, 0.0, "time"),
+    "min": Unit(60.0, 0.0, "time"),
+    "h": Unit(3600.0, 0.0, "time"),
+    "kg": Unit(1.0, 0.0, "mass"),
+    "kg_m2": Unit(1.0, 0.0, "moment of inertia"),
+    "kg_m3": Unit(1.0, 0.0, "density"),
+    "N": Unit(1.0, 0.0, "force"),
+    "N_m": Unit(1.0, 0.0, "stiffness"),
+    "N_s_m": Unit(1.0, 0.0, "damping"),
+    "Nm_rad": Unit(1.0, 0.0, "tilt stiffness"),
+    "Pa": Unit(1.0, 0.0, "pressure"),
+    "GPa": Unit(1e9, 0.0, "pressure"),
+    "degC": Unit(1.0, 273.15, "temperature"),
+    "K": Unit(1.0, 0.0, "temperature"),
+    "deg": Unit(math.pi / 180.0, 0.0, "angle"),
+    "W": Unit(1.0, 0.0, "power"),
+    "J_kgK": Unit(1.0, 0.0, "specific heat"),
+    "W_mK": Unit(1.0, 0.0, "thermal conductivity"),
+    "W_m2K": Unit(1.0, 0.0, "heat transfer coefficient"),
+    "1_K": Unit(1.0, 0.0, "expansion coefficient"),
+    "m_s2": Unit(1.0, 0.0, "acceleration"),
+    "cSt": Unit(1e-6, 0.0, "kinematic viscosity"),
+    "1": Unit(1.0, 0.0, "dimensionless"),
 }
+
+
+def unit_kind(unit: str) -> str:
+    """The kind of quantity ``unit`` measures ('time', 'temperature', ...)."""
+    return UNIT_SUFFIXES[unit].kind
 
 
 def to_si(value: float, unit: str) -> float:
     """Convert ``value`` given in ``unit`` (a key of :data:`UNIT_SUFFIXES`) to SI."""
-    factor, offset = UNIT_SUFFIXES[unit]
-    return value * factor + offset
+    u = UNIT_SUFFIXES[unit]
+    return value * u.factor + u.offset
 
 
 def from_si(value: float, unit: str) -> float:
     """Convert an SI ``value`` to ``unit`` (inverse of :func:`to_si`)."""
-    factor, offset = UNIT_SUFFIXES[unit]
-    return (value - offset) / factor
+    u = UNIT_SUFFIXES[unit]
+    return (value - u.offset) / u.factor
 
 
 def rpm_to_rad_s(speed_rpm: float) -> float:

@@ -13,6 +13,7 @@ module              holds
 ``results``         :class:`RunResult`, saved and loaded as ``.npz``
 ``monolithic``      the same equations in one process (no FMI): the reference the coupling is checked
                     against
+``ssp``             the coupled system as an SSP 1.0 package (``SystemStructure.ssd`` + FMUs) for other tools
 ==================  =================================================================================
 
 Depends on :mod:`spindlecosim.models`, :mod:`spindlecosim.fmus` (to build FMUs) and

@@ -6,18 +6,12 @@ log messages (pythonfmu slaves log the exception text before returning an error 
 
 from __future__ import annotations
 
-import ctypes
 import shutil
 from pathlib import Path
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
-
-try:
-    from fmpy.logging import addLoggerProxy
-except ImportError:  # pragma: no cover - older fmpy
-    addLoggerProxy = None
 
 
 class FmuError(RuntimeError):
@@ -54,8 +48,11 @@ class FmuInstance:
         self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
         self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
         self._callbacks.freeMemory = defaultCallbacks.freeMemory
-        if addLoggerProxy is not None:
-            addLoggerProxy(ctypes.byref(self._callbacks))
+        # no fmpy.logging.addLoggerProxy here: that proxy keeps ONE logger per process (a C global),
+        # so every later instance (also those a composed FMU creates inside its host) took the log
+        # of the earlier ones, and the host of SpindleSystem.fmu lost every message after
+        # initialization. pythonfmu passes its messages preformatted (no varargs), so the callback
+        # can receive them directly, one per instance.
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
         self._call("instantiate", lambda: self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True))

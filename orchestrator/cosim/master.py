@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import logging
 import math
+import signal
+import threading
 import time as wallclock
 from dataclasses import dataclass, field
 
@@ -212,16 +214,32 @@ class Master:
             self._set("slow", name)
 
     def run(self, stop_time: float, progress=None):
-        """Step until ``stop_time``; ``progress(fraction)`` is called about 100 times."""
+        """Step until ``stop_time``; ``progress(fraction)`` is called about 100 times.
+
+        Ctrl-C (SIGINT) while running does not reach the FMUs (pythonfmu would turn a
+        KeyboardInterrupt inside a slave into fmi2Fatal): a handler installed for the run's
+        duration sets a flag, checked between coupling steps, and the run stops there with
+        KeyboardInterrupt, every instance intact at the last coupling point."""
         n = int(round((stop_time - self.time) / self.fast_step))
         every = max(1, n // 100)
         start = wallclock.perf_counter()
-        for k in range(n):
-            self.step_fast()
-            if progress and (k + 1) % every == 0:
-                progress((k + 1) / n)
-        self.timing["wall"] = wallclock.perf_counter() - start
-        self.timing["master"] = self.timing["wall"] - self.timing["fmi"]
+        interrupted = []
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.getsignal(signal.SIGINT)
+            signal.signal(signal.SIGINT, lambda signum, frame: interrupted.append(signum))
+        try:
+            for k in range(n):
+                if interrupted:
+                    raise KeyboardInterrupt(f"SIGINT: stopped at t = {self.time:.9g} s, between coupling steps")
+                self.step_fast()
+                if progress and (k + 1) % every == 0:
+                    progress((k + 1) / n)
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
+            self.timing["wall"] = wallclock.perf_counter() - start
+            self.timing["master"] = self.timing["wall"] - self.timing["fmi"]
 
     def close(self):
         for inst in self.instances.values():

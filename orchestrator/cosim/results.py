@@ -9,12 +9,21 @@ from __future__ import annotations
 
 import json
 import platform
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..atomic import atomic_path
+
+
+#: arrays every result file holds
+RESULT_KEYS = ("time", "values", "strobe_time", "strobe_values", "names", "units", "meta")
+
+
+class ResultFileError(ValueError):
+    """A result file that cannot be read: empty, truncated, corrupted or not written by ``run``."""
 
 
 def versions() -> dict:
@@ -71,6 +80,29 @@ def load_result(path: str | Path) -> RunResult:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"result file {str(path)!r} does not exist")
-    with np.load(path, allow_pickle=False) as z:
-        return RunResult(list(z["names"]), z["time"], z["values"], z["strobe_time"], z["strobe_values"],
-                         json.loads(str(z["units"])), json.loads(str(z["meta"])))
+    import zipfile
+
+    where = f"result file {str(path)!r}"
+    if path.stat().st_size == 0:
+        raise ResultFileError(f"{where} is empty (0 bytes); write it again with 'spindle-cosim run'")
+    with open(path, "rb") as f:
+        magic = f.read(4)
+    if magic != b"PK\x03\x04":
+        raise ResultFileError(f"{where} is not a .npz result of 'spindle-cosim run' (not a zip archive)")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            missing = [k for k in RESULT_KEYS if k not in z.files]
+            if missing:
+                raise ResultFileError(f"{where} is an .npz but not a result of 'spindle-cosim run': missing "
+                                      f"{', '.join(missing)} (it has {', '.join(z.files) or 'nothing'})")
+            result = RunResult(list(z["names"]), z["time"], z["values"], z["strobe_time"], z["strobe_values"],
+                               json.loads(str(z["units"])), json.loads(str(z["meta"])))
+    except ResultFileError:
+        raise
+    except (zipfile.BadZipFile, EOFError, OSError, ValueError, KeyError, zlib.error) as exc:
+        raise ResultFileError(f"{where} is truncated or corrupted ({type(exc).__name__}: {exc}); "
+                              "write it again with 'spindle-cosim run'") from None
+    if result.values.ndim != 2 or result.values.shape != (result.time.size, len(result.names)):
+        raise ResultFileError(f"{where} is inconsistent: values of shape {result.values.shape} for "
+                              f"{result.time.size} times and {len(result.names)} names")
+    return result

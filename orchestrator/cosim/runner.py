@@ -96,16 +96,23 @@ def build_master(cfg: SystemConfig, paths: dict, settings: CouplingSettings, rec
                     fast_step=fast, slow_every=slow_every, scheme=settings.scheme, record=record,
                     output_every=settings.fast_per_revolution // settings.output_per_revolution,
                     strobe_every=settings.fast_per_revolution)
+    return master, instance_parameters(cfg, settings, thermal)
+
+
+def instance_parameters(cfg: SystemConfig, settings: CouplingSettings, thermal: bool) -> dict:
+    """{instance: {variable: value}} set on each instance in initialization mode (also written into
+    the SSP package by :mod:`.ssp`)."""
+    speed = cfg.speed
     params = {"spindle": {"speed": speed, "eccentricity": cfg.eccentricity, "linear_supports": False,
                           "retained_modes": cfg.retained_modes, "reference_inputs": settings.interface == "jacobian",
                           "steps_per_revolution": cfg.steps_per_revolution}}
-    for s in sets:
+    for s in (b.name for b in cfg.bearing_sets):
         params[s] = {"set_name": s, "preload": cfg.preload, "speed": speed,
                      "lubricant_temperature": cfg.ambient_temperature}
     if thermal:
         params["thermal"] = {"initial_temperature": cfg.ambient_temperature, "speed": speed,
                              "ambient_temperature": cfg.ambient_temperature}
-    return master, params
+    return params
 
 
 def run_coupled(cfg: SystemConfig, fmu_dir, duration: float, settings: CouplingSettings = CouplingSettings(),
@@ -144,7 +151,9 @@ def run_coupled(cfg: SystemConfig, fmu_dir, duration: float, settings: CouplingS
         raise RuntimeError(f"coupled run failed at t = {master.time:.6g} s (partial result "
                            f"{'written to ' + str(result_path) if result_path else 'kept'}): {error}")
     if status == "interrupted":
-        raise KeyboardInterrupt(f"interrupted at t = {master.time:.6g} s; partial result in {result_path}")
+        exc = KeyboardInterrupt(f"interrupted at t = {master.time:.6g} s; partial result in {result_path}")
+        exc.result = result  # the partial result, for the caller's figures
+        raise exc
     return result
 
 

@@ -9,7 +9,9 @@ module               holds
 ``warmup``           thermal warm-up (Fig. 10) and the nose response over operating time (Fig. 11)
 ``bifurcation``      bifurcation diagrams and 3-D spectra over speed, eccentricity and preload
 ``report``           the whole set of results with a one-page summary
-``measured``         measured data beside simulation (Figs. 10, 11)
+``measured``         measured rig data read and checked (Figs. 10, 11)
+``comparison``       a simulated curve beside the measured one: error, overlay figure, CSV
 ``plots``            the four-panel response figure and run summaries
+``dataflow``         the co-simulation's data flow drawn from the connection table
 ===================  ================================================================================
 """

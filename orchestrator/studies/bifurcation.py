@@ -14,6 +14,7 @@ worker processes or to a Dask cluster.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -93,8 +94,28 @@ def sweep_points(cfg, axis: str, values, thermal_cases=(False, True)) -> list[di
     if axis not in AXES:
         raise ValueError(f"axis = {axis!r}: allowed {', '.join(AXES)}")
     base = {"speed_rpm": cfg.speed * 30 / math.pi, "eccentricity_um": cfg.eccentricity * 1e6, "preload_N": cfg.preload}
+    base = {k: float(f"{v:.12g}") for k, v in base.items()}  # 1999.9999999999998 rpm from rad/s -> 2000
     base[AXES[axis]] = [float(v) for v in values]
-    return grid(thermal=list(thermal_cases), **base)
+    points = grid(thermal=list(thermal_cases), **base)
+    check_points(points)
+    return points
+
+
+def check_points(points) -> None:
+    """Every swept value inside the configuration schema's range ([operating] speed_rpm,
+    eccentricity_um, preload_N), checked before any point runs; ValueError naming the parameter,
+    the value and the allowed range."""
+    from ..config.schema import SCHEMA
+
+    for key in AXES.values():
+        spec = SCHEMA["operating"][key]
+        for p in points:
+            if not isinstance(p, dict) or key not in p:
+                continue
+            v = p[key]
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and spec.lo <= v <= spec.hi):
+                raise ValueError(f"sweep {key} = {v!r} is out of range: allowed [{spec.lo:g}, {spec.hi:g}] "
+                                 f"(operating.{key})")
 
 
 def run_bifurcation(cfg, points, out_dir, fmu_dir, config_path=None, transient_revolutions: int = 150,
@@ -107,6 +128,9 @@ def run_bifurcation(cfg, points, out_dir, fmu_dir, config_path=None, transient_r
     for name, v in (("transient_revolutions", transient_revolutions), ("sampled_revolutions", sampled_revolutions)):
         if int(v) < (1 if name == "sampled_revolutions" else 0):
             raise ValueError(f"{name} = {v}: allowed integers >= {1 if name == 'sampled_revolutions' else 0}")
+    if isinstance(points, Iterator):
+        points = list(points)
+    check_points(points)
     ensure_fmus(config_path, fmu_dir, False)
     params = {"fmu_dir": str(Path(fmu_dir).resolve()), "config": None if config_path is None else str(Path(config_path).resolve()),
               "transient_revolutions": int(transient_revolutions), "sampled_revolutions": int(sampled_revolutions),

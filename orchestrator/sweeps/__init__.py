@@ -24,7 +24,8 @@ module          holds
 ``points``      :func:`grid`, :func:`validate_points`, :func:`point_key`: the points and their keys
 ``records``     the folder layout and file format; :class:`PointRecord`, :class:`SweepResult`,
                 :func:`load_sweep`; :class:`SweepDefinitionError`
-``progress``    :class:`SweepProgress`, :class:`LoggingProgress`; the book-keeping of one run
+``progress``    :class:`SweepProgress`, :class:`TqdmProgress`, :class:`LoggingProgress`; the
+                book-keeping of one run
 ``backends``    the point function run in a worker; the local process pool and Dask executors
 ``engine``      :func:`run_sweep` (folder lock, manifest check, resume, executor choice),
                 :class:`StopSweep`
@@ -63,12 +64,12 @@ from .backends import (_cpu_count, _evaluate, _evaluate_pickled, _failure, _func
 from .engine import (EXECUTORS, StopSweep, _check_picklable, _folder_lock, _jsonable_params, _prepare_folder,
                      run_sweep)
 from .points import _canonical, _kind, _scalar, grid, point_key, validate_points
-from .progress import LoggingProgress, SweepProgress, _fmt_duration, _Run
+from .progress import LoggingProgress, SweepProgress, TqdmProgress, _default_progress, _fmt_duration, _Run
 from .records import (FORMAT, FORMAT_VERSION, LOCKFILE, MANIFEST, POINTS_DIR, RECORD_KEY, PointRecord,
                       SweepDefinitionError, SweepResult, _atomic_write, _load_record, _now, _read_arrays,
                       _read_manifest, _read_record, _write_json, _write_point, load_sweep, log)
 
 __all__ = [
     "grid", "validate_points", "point_key", "run_sweep", "load_sweep", "SweepResult", "PointRecord",
-    "SweepProgress", "LoggingProgress", "StopSweep", "SweepDefinitionError",
+    "SweepProgress", "LoggingProgress", "TqdmProgress", "StopSweep", "SweepDefinitionError",
 ]

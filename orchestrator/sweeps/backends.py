@@ -17,7 +17,8 @@ Executors
     ``if __name__ == "__main__":`` guard. A worker process that dies (segfault in native code,
     out-of-memory kill) does not stop the sweep: the points that were in flight are re-run one at a
     time at the end, and the one that kills its worker again is recorded as failed
-    (``WorkerCrashed``).
+    (``WorkerCrashed``). The other way round, a worker whose sweep process is killed (``kill -9``)
+    exits too (:func:`_exit_with_parent`), and with it the multiprocessing resource tracker.
 ``"serial"``
     in this process, one point after another: for debugging (breakpoints, pdb, print) and for point
     functions that cannot be pickled.
@@ -141,10 +142,42 @@ def _cpu_count() -> int:
         return os.cpu_count() or 1
 
 
+WATCHDOG_INTERVAL_S = 0.25  # how often a worker checks that the sweep process is still alive
+
+
+def _exit_with_parent(parent_pid: int) -> None:
+    """Worker initializer of the local pool: the worker ends when the sweep process that started it
+    is gone (``kill -9``, out-of-memory kill), instead of living on as an orphan. On Linux the kernel
+    sends SIGKILL at once (``PR_SET_PDEATHSIG``); everywhere, a daemon thread checks every
+    ``WATCHDOG_INTERVAL_S`` that the parent pid is unchanged and calls ``os._exit`` otherwise. A
+    worker never writes point files (the sweep process does), so ending it loses nothing."""
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(Exception):
+            import ctypes
+            import signal
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    if os.getppid() != parent_pid:  # the parent died before the line above
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(WATCHDOG_INTERVAL_S)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="sweep-parent-watchdog", daemon=True).start()
+
+
 def _new_pool(n: int) -> cf.ProcessPoolExecutor:
     import multiprocessing
 
-    return cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
+    return cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
+                                  initializer=_exit_with_parent, initargs=(os.getpid(),))
 
 
 def _kill_pool(pool: cf.ProcessPoolExecutor) -> None:

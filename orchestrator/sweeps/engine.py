@@ -24,7 +24,7 @@ import numpy as np
 
 from .backends import _cpu_count, _evaluate, _function_name, _run_dask, _run_local
 from .points import point_key, validate_points
-from .progress import LoggingProgress, SweepProgress, _Run
+from .progress import SweepProgress, TqdmProgress, _default_progress, _Run
 from .records import (FORMAT, FORMAT_VERSION, LOCKFILE, MANIFEST, POINTS_DIR, SweepDefinitionError, SweepResult,
                       _now, _read_manifest, _write_json, load_sweep)
 
@@ -171,8 +171,9 @@ def run_sweep(point_function: Callable, points, out_dir: str | Path, *, params: 
     scheduler_address
         with ``executor="dask"``, the address of a running scheduler (``"tcp://host:8786"``).
     progress
-        called with a :class:`SweepProgress` after each finished point; default
-        :class:`LoggingProgress`. Raise :class:`StopSweep` in it to stop cleanly.
+        called with a :class:`SweepProgress` after each finished point; default a
+        :class:`TqdmProgress` bar when stderr is a terminal, else :class:`LoggingProgress` (log
+        lines, no carriage returns). Raise :class:`StopSweep` in it to stop cleanly.
     retry_failed
         compute again the points recorded as failed.
     extend
@@ -203,12 +204,15 @@ def run_sweep(point_function: Callable, points, out_dir: str | Path, *, params: 
         for stale in itertools.chain(out_dir.glob(".*.tmp"), (out_dir / POINTS_DIR).glob(".*.tmp")):
             stale.unlink()  # left by a killed run; we hold the lock, so nobody is writing it
         _prepare_folder(out_dir, function, params_json, points, extend)
-        state = load_sweep(out_dir)
+        state = load_sweep(out_dir, verify=True)  # a damaged point file is reported and recomputed
         todo = [r for r in state.records if r.status == "missing" or (retry_failed and r.status == "failed")]
-        run = _Run(out_dir, state, todo, progress if progress is not None else LoggingProgress(name=f"sweep {out_dir}"))
+        reporter = progress if progress is not None else _default_progress(out_dir)
+        run = _Run(out_dir, state, todo, reporter)
         if not todo:
             log.info("sweep %s: all %d points already done (%d failed)", out_dir, len(state), len(state.failures))
             return state
+        if progress is None and isinstance(reporter, TqdmProgress):
+            reporter.open(run.total, run.done + run.failed)
         try:
             if executor == "serial":
                 run.workers = 1
@@ -229,4 +233,7 @@ def run_sweep(point_function: Callable, points, out_dir: str | Path, *, params: 
             log.warning("sweep %s: interrupted after %d points of this run; the finished ones are saved, "
                         "run again to resume", out_dir, run.computed)
             raise
+        finally:
+            if progress is None and isinstance(reporter, TqdmProgress):
+                reporter.close()  # ends the bar's line before anything else is printed
     return load_sweep(out_dir)

@@ -34,6 +34,14 @@ def _scalar(name, value, where: str):
                      "must be a finite number, a bool or a string")
 
 
+def _round(v):
+    """A float grid value to 12 significant digits: np.linspace/arange noise (1999.9999999999998)
+    becomes the value meant (2000.0), so point keys, file names and tables carry round numbers."""
+    if isinstance(v, float) and v != 0.0:
+        return float(f"{v:.12g}") + 0.0
+    return v
+
+
 def _kind(v) -> str:
     return "bool" if isinstance(v, bool) else "string" if isinstance(v, str) else "number"
 
@@ -119,7 +127,7 @@ def grid(**axes) -> list[dict]:
             ax = [ax]
         elif isinstance(ax, np.ndarray) and ax.ndim > 1:
             raise ValueError(f"grid axis {name} has shape {ax.shape}: give a 1-D sequence of values")
-        vals = [_scalar(name, v, f"grid axis {name}") for v in ax]
+        vals = [_round(_scalar(name, v, f"grid axis {name}")) for v in ax]
         if not vals:
             raise ValueError(f"grid axis {name} is empty: give at least one value")
         if len({_canonical({name: v}) for v in vals}) != len(vals):

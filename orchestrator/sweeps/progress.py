@@ -1,5 +1,6 @@
 """Progress of a running sweep: the state given to the progress callback (:class:`SweepProgress`),
-the default reporter (:class:`LoggingProgress`, an INFO log line every few seconds) and the
+the default reporters (:class:`TqdmProgress`, a tqdm bar when stderr is a terminal;
+:class:`LoggingProgress`, an INFO log line every few seconds otherwise, e.g. into a file) and the
 book-keeping of one :func:`run_sweep` call (``_Run``: writes each finished point, counts, reports).
 """
 
@@ -7,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import math
+import sys
 import time
 import traceback
 from dataclasses import dataclass
@@ -66,6 +68,71 @@ class LoggingProgress:
         self._last = now
         self.logger.info("%s: %d/%d done, %d failed, elapsed %s, about %s left", self.name, p.done, p.total,
                          p.failed, _fmt_duration(p.elapsed_s), _fmt_duration(p.eta_s))
+
+
+class TqdmProgress:
+    """Progress bar on stderr (tqdm): points finished (ok or failed) of the total, failed, elapsed
+    and the sweep's own time-left estimate (:attr:`SweepProgress.eta_s`, which counts the workers),
+    e.g. ``sweep out: 120/300 points, 2 failed, elapsed 4m10s, about 6m15s left |####    |``.
+    Quiet when stderr is not a terminal (tqdm's ``disable=None``), so a pipe or a log file gets no
+    carriage returns; the default of :func:`run_sweep` uses :class:`LoggingProgress` there instead.
+    While the bar is open, log records of the root logger's console handlers are printed above it
+    (tqdm's ``logging_redirect_tqdm``), so warnings do not break the bar line."""
+
+    def __init__(self, name: str = "sweep", file=None, disable: bool | None = None):
+        self.name = name
+        self.file = file
+        self.disable = disable
+        self._bar = None
+        self._redirect = None
+
+    def open(self, total: int, finished: int = 0) -> None:
+        """Show the bar now (``finished``: points with a file before this run); else it opens at the
+        first finished point."""
+        from tqdm import tqdm
+        from tqdm.contrib.logging import logging_redirect_tqdm
+
+        if self._bar is not None:
+            return
+        self._bar = tqdm(total=total, initial=finished, desc=self.name, file=self.file or sys.stderr,
+                         disable=self.disable, unit="point", dynamic_ncols=True, leave=True,
+                         bar_format="{desc}: {n_fmt}/{total_fmt} points{postfix} |{bar}|")  # postfix: ", ..."
+        if not self._bar.disable:
+            self._redirect = logging_redirect_tqdm()
+            self._redirect.__enter__()
+
+    def __call__(self, p: SweepProgress) -> None:
+        if self._bar is None:
+            self.open(p.total, p.done + p.failed - 1)
+        self._bar.set_postfix_str(f"{p.failed} failed, elapsed {_fmt_duration(p.elapsed_s)}, about "
+                                  f"{_fmt_duration(p.eta_s)} left", refresh=False)
+        self._bar.update(p.done + p.failed - self._bar.n)
+
+    def close(self) -> None:
+        """End the bar's line (a newline after it); idempotent."""
+        if self._redirect is not None:
+            self._redirect.__exit__(None, None, None)
+            self._redirect = None
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _default_progress(out_dir: Path):
+    """:class:`TqdmProgress` when stderr is a terminal (named by the folder's last part, so that the
+    counts fit the line; the start log line names the whole path), else :class:`LoggingProgress`."""
+    isatty = getattr(sys.stderr, "isatty", None)
+    try:
+        tty = bool(isatty and isatty())
+    except ValueError:  # closed stream
+        tty = False
+    return TqdmProgress(name=f"sweep {out_dir.name}") if tty else LoggingProgress(name=f"sweep {out_dir}")
 
 
 class _Run:

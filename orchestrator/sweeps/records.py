@@ -24,6 +24,7 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import logging
+import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -111,7 +112,11 @@ class PointRecord:
         if self.status != "ok":
             return None
         if self._result is None:
-            self._result = _read_arrays(self.path)
+            try:
+                self._result = _read_arrays(self.path)
+            except Exception as e:  # damaged after load_sweep(verify=False) read its record
+                raise ValueError(f"point file {str(self.path)!r} is damaged ({type(e).__name__}: {e}); run the "
+                                 "sweep again to recompute the point") from e
         return self._result
 
 
@@ -209,14 +214,19 @@ def _read_manifest(out_dir: Path) -> dict:
     return m
 
 
-def load_sweep(out_dir: str | Path) -> SweepResult:
+def load_sweep(out_dir: str | Path, verify: bool = False) -> SweepResult:
     """Read a sweep folder (finished or not) without computing anything. Only the small
-    ``__record__`` of each point file is read here; results are read when first accessed."""
+    ``__record__`` of each point file is read here; results are read when first accessed.
+
+    A point file that cannot be read (truncated, overwritten, empty) is reported as a warning and
+    its point counts as missing, so a resumed :func:`run_sweep` recomputes it. ``verify=True`` also
+    checks the CRC of every array in every file (it reads them all; :func:`run_sweep` does this
+    before resuming), which catches damage inside the data that leaves the record readable."""
     out_dir = Path(out_dir)
     if not (out_dir / MANIFEST).is_file():
         raise FileNotFoundError(f"{str(out_dir)!r} is not a sweep folder: it has no {MANIFEST}")
     m = _read_manifest(out_dir)
-    records = [_load_record(out_dir, p) for p in m["points"]]
+    records = [_load_record(out_dir, p, verify) for p in m["points"]]
     known = {r.key for r in records}
     stray = [p.name for p in (out_dir / POINTS_DIR).glob("*.npz") if p.stem not in known]
     if stray:
@@ -225,7 +235,15 @@ def load_sweep(out_dir: str | Path) -> SweepResult:
     return SweepResult(out_dir, m["function"], m["params"], m["parameters"], records)
 
 
-def _load_record(out_dir: Path, point: dict) -> PointRecord:
+def _check_point_file(path: Path) -> None:
+    """Raise if any member of the point file fails its CRC check or cannot be decompressed."""
+    with zipfile.ZipFile(path) as zf:
+        bad = zf.testzip()
+    if bad is not None:
+        raise ValueError(f"{bad} fails its CRC check")
+
+
+def _load_record(out_dir: Path, point: dict, verify: bool = False) -> PointRecord:
     key = point_key(point)
     path = out_dir / POINTS_DIR / f"{key}.npz"
     if not path.exists():
@@ -235,9 +253,11 @@ def _load_record(out_dir: Path, point: dict) -> PointRecord:
         status = rec["status"]
         if status not in ("ok", "failed"):
             raise ValueError(f"unknown status {status!r}")
+        if verify:
+            _check_point_file(path)
     except Exception as e:  # written atomically, so only outside damage gets here
-        log.warning("sweep %s: point file %s is unreadable (%s: %s); the point counts as missing",
-                    out_dir, path.name, type(e).__name__, e)
+        log.warning("sweep %s: point file %s is damaged (%s: %s); the point counts as missing and is "
+                    "recomputed when the sweep is resumed", out_dir, path.name, type(e).__name__, e)
         return PointRecord(point, key, "missing")
     info = {k: rec.get(k) for k in ("finished_utc", "host", "pid")}
     return PointRecord(point, key, status, rec.get("error"), rec.get("elapsed_s"), path, info)

@@ -1,0 +1,206 @@
+"""Fault injection on the sweep engine (no physics): a worker killed from outside, the sweep's own
+process killed with SIGKILL (its workers must not outlive it), a damaged point file, and a real
+SIGINT. What tests/test_sweep.py already covers is not repeated here: a point that kills its own
+worker every time (recorded as ``WorkerCrashed``), a whole process group killed, and
+KeyboardInterrupt raised from a progress callback.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import struct
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import psutil
+import pytest
+
+from spindlecosim.orchestrator import sweeps as sw
+from spindlecosim.orchestrator.sweeps import grid, load_sweep, point_key, run_sweep
+from test_sweep import calls, clear, leftovers, logistic_tail
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="process handling checked on Linux")
+
+POINTS = grid(r=np.linspace(2.6, 3.9, 10))
+
+
+def slow_or_victim(point, calls_dir, victim=None, victim_r=None, sleep_s=0.0):
+    """``logistic_tail`` that takes ``sleep_s``; the first call at ``point["r"] == victim_r`` writes
+    its pid to the file ``victim`` and then waits to be killed."""
+    if victim is not None and point["r"] == victim_r and not os.path.exists(victim):
+        Path(victim + ".tmp").write_text(str(os.getpid()))
+        os.replace(victim + ".tmp", victim)
+        time.sleep(60)
+    return logistic_tail(point, calls_dir=calls_dir, sleep_s=sleep_s)
+
+
+def _wait_for(cond, timeout, what):
+    deadline = time.monotonic() + timeout
+    while not cond():
+        assert time.monotonic() < deadline, what
+        time.sleep(0.02)
+
+
+def test_worker_killed_from_outside_is_retried_and_the_sweep_finishes(tmp_path):
+    calls_dir = tmp_path / "calls"
+    calls_dir.mkdir()
+    victim = tmp_path / "victim.pid"
+    victim_r = POINTS[1]["r"]
+    killed = []
+
+    def kill_the_victim(p):
+        if not killed:
+            _wait_for(victim.exists, 20, "the victim point never started")
+            pid = int(victim.read_text())
+            assert psutil.Process(pid).ppid() == os.getpid()  # a worker of this sweep
+            os.kill(pid, signal.SIGKILL)  # e.g. the out-of-memory killer
+            killed.append(pid)
+
+    params = {"calls_dir": str(calls_dir), "victim": str(victim), "victim_r": victim_r, "sleep_s": 0.05}
+    res = run_sweep(slow_or_victim, POINTS, tmp_path / "s", params=params, workers=2, progress=kill_the_victim)
+    assert killed
+    assert res.complete and not res.failures  # re-run alone after the crash, it succeeds
+    for rec in res.records:
+        np.testing.assert_array_equal(rec.result["x"], logistic_tail(rec.point)["x"])
+    assert calls(calls_dir)[point_key({"r": victim_r})] == 1  # the killed call never got this far
+    assert not leftovers(tmp_path / "s")
+
+
+_PARENT_SCRIPT = """
+import sys, importlib
+sys.path[:0] = [{tests!r}, {root!r}]
+mod = importlib.import_module({module!r})
+from spindlecosim.orchestrator.sweeps import run_sweep
+if __name__ == "__main__":
+    try:
+        run_sweep(mod.slow_or_victim, {points!r}, {out!r}, params={params!r}, workers=2)
+    except KeyboardInterrupt:
+        print("status: interrupted", flush=True)
+        sys.exit(130)
+"""
+
+
+def _start_sweep(tmp_path, out, params):
+    script = tmp_path / "run.py"
+    script.write_text(_PARENT_SCRIPT.format(tests=str(Path(__file__).parent), root=str(Path(__file__).parents[1]),
+                                            module=slow_or_victim.__module__, points=POINTS, out=str(out),
+                                            params=params))
+    return subprocess.Popen([sys.executable, str(script)], start_new_session=True, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def _wait_points(proc, out, n):
+    deadline = time.monotonic() + 30
+    while len(list(out.glob("points/*.npz"))) < n:
+        if proc.poll() is not None:
+            pytest.fail(f"the sweep subprocess ended early: {proc.communicate()}")
+        assert time.monotonic() < deadline, "the sweep subprocess made no progress"
+        time.sleep(0.02)
+
+
+def _check_intact_and_resume(out, calls_dir, params):
+    part = load_sweep(out)
+    saved = {r.key for r in part.records if r.status == "ok"}
+    assert 2 <= len(saved) < len(POINTS)
+    for rec in part.ok():  # every file there is complete
+        np.testing.assert_array_equal(rec.result["x"], logistic_tail(rec.point)["x"])
+    clear(calls_dir)
+    full = run_sweep(slow_or_victim, POINTS, out, params=params, executor="serial")
+    assert full.complete and not full.failures
+    assert set(calls(calls_dir)) == {point_key(p) for p in POINTS} - saved
+    assert not leftovers(out)
+
+
+def test_killed_parent_leaves_no_orphan_workers_and_resume_computes_only_the_missing(tmp_path):
+    calls_dir = tmp_path / "calls"
+    calls_dir.mkdir()
+    out = tmp_path / "sweep"
+    params = {"calls_dir": str(calls_dir), "sleep_s": 0.3}
+    proc = _start_sweep(tmp_path, out, params)
+    try:
+        _wait_points(proc, out, 2)
+        children = psutil.Process(proc.pid).children(recursive=True)  # the workers and the resource tracker
+        assert len(children) >= 3, children
+        os.kill(proc.pid, signal.SIGKILL)  # the parent only, as `kill -9 <pid>` does
+        proc.wait()
+        t0 = time.monotonic()
+        gone, alive = psutil.wait_procs(children, timeout=5)
+        alive = [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+        assert not alive, f"still running {time.monotonic() - t0:.1f} s after the parent died: {alive}"
+    finally:
+        with_pgid = [p for p in psutil.process_iter(["pid"]) if _pgid(p.pid) == proc.pid]
+        for p in with_pgid:  # only if the test failed: the sweep's own session, nothing else
+            p.kill()
+        proc.communicate()
+    _check_intact_and_resume(out, calls_dir, params)
+
+
+def _pgid(pid):
+    try:
+        return os.getpgid(pid)
+    except OSError:
+        return None
+
+
+def test_sigint_stops_the_sweep_promptly_and_resume_completes(tmp_path):
+    calls_dir = tmp_path / "calls"
+    calls_dir.mkdir()
+    out = tmp_path / "sweep"
+    params = {"calls_dir": str(calls_dir), "sleep_s": 0.3}
+    proc = _start_sweep(tmp_path, out, params)
+    try:
+        _wait_points(proc, out, 2)
+        children = psutil.Process(proc.pid).children(recursive=True)
+        os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C in a terminal: the whole foreground group
+        stdout, stderr = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == 130, stderr
+    assert "status: interrupted" in stdout
+    assert "interrupted after" in stderr and "run again to resume" in stderr
+    _, alive = psutil.wait_procs(children, timeout=5)
+    assert not [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+    assert not leftovers(out)
+    _check_intact_and_resume(out, calls_dir, params)
+
+
+@pytest.mark.parametrize("damage", ["truncated", "garbage", "empty", "flipped_data"])
+def test_damaged_point_file_is_reported_and_recomputed_on_resume(tmp_path, caplog, damage):
+    calls_dir = tmp_path / "calls"
+    calls_dir.mkdir()
+    out = tmp_path / "s"
+    params = {"calls_dir": str(calls_dir)}
+    run_sweep(slow_or_victim, POINTS, out, params=params, executor="serial")
+    bad = POINTS[3]
+    path = out / "points" / f"{point_key(bad)}.npz"
+    data = path.read_bytes()
+    if damage == "truncated":
+        path.write_bytes(data[: len(data) // 2])
+    elif damage == "garbage":
+        path.write_bytes(os.urandom(len(data)))
+    elif damage == "empty":
+        path.write_bytes(b"")
+    else:  # the zip directory and the record intact, one byte of the array data changed
+        with zipfile.ZipFile(path) as zf:
+            info = zf.getinfo("x.npy")
+        h = info.header_offset
+        name_len, extra_len = struct.unpack("<HH", data[h + 26:h + 30])
+        i = h + 30 + name_len + extra_len + info.compress_size // 2  # inside the compressed x
+        path.write_bytes(data[:i] + bytes([data[i] ^ 0xFF]) + data[i + 1:])
+        assert load_sweep(out).select(r=bad["r"]).records[0].status == "ok"  # the record alone looks fine
+    clear(calls_dir)
+    with caplog.at_level(logging.WARNING, logger="spindlecosim"):
+        res = run_sweep(slow_or_victim, POINTS, out, params=params, executor="serial")
+    assert any(path.name in m and "damaged" in m and "recomputed" in m for m in caplog.messages), caplog.messages
+    assert res.complete and not res.failures
+    assert calls(calls_dir) == {point_key(bad): 1}  # only the damaged point
+    np.testing.assert_array_equal(res.select(r=bad["r"]).stack("x")[0], logistic_tail(bad)["x"])
+    assert sw._read_record(path)["status"] == "ok"

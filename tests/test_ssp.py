@@ -1,0 +1,140 @@
+"""The SSP package of the composed system: read by fmpy's SSP reader (schema-validated), and run by
+another tool (fmu-manipulation-toolbox's FMU container, built from the .ssp) equal to this project's
+master at the same step."""
+
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+
+import numpy as np
+import pytest
+
+from spindlecosim.orchestrator.config import load_config
+from spindlecosim.orchestrator.cosim.connections import default_connections
+from spindlecosim.orchestrator.cosim.runner import NOSE, CouplingSettings, build_master, fmu_paths, instance_parameters
+from spindlecosim.orchestrator.cosim.ssp import ANNOTATION_TYPE, write_ssp
+
+TYPED = {"Real": float, "Integer": int, "Boolean": lambda v: v == "true", "String": str}
+
+
+def _bindings(component):
+    return {p.name: TYPED[p.type](p.value) for b in component.parameterBindings
+            for s in b.parameterValues for p in s.parameters}
+
+
+@pytest.mark.parametrize("thermal", [True, False])
+def test_fmpy_reads_the_ssd_with_the_table_and_the_parameters(built_fmus, tmp_path, thermal):
+    from fmpy.ssp.ssd import read_ssd
+
+    fmu_dir = built_fmus["SpindleFMU"].parent
+    cfg = load_config(None, {"operating": {"thermal_effect": thermal}})
+    settings = CouplingSettings()
+    path = write_ssp(None, fmu_dir, tmp_path / "SpindleSystem.ssp", thermal=thermal, settings=settings,
+                     stop_time=0.25)
+    ssd = read_ssd(str(path), validate=True)  # against the SSP 1.0 schema fmpy ships
+    sets = [s.name for s in cfg.bearing_sets]
+    components = {c.name: c for c in ssd.system.elements}
+    assert list(components) == (["thermal"] if thermal else []) + sets + ["spindle"]
+    assert {n: c.source for n, c in components.items()} == {
+        **({"thermal": "resources/ThermalFMU.fmu"} if thermal else {}),
+        **{s: "resources/BearingFMU.fmu" for s in sets}, "spindle": "resources/SpindleFMU.fmu"}
+    members = zipfile.ZipFile(path).namelist()
+    assert sorted(members) == sorted({"SystemStructure.ssd", *(c.source for c in components.values())})
+
+    # every component-to-component connection is one of the table, and the whole table is there
+    internal = [(f"{c.startElement}.{c.startConnector}", f"{c.endElement}.{c.endConnector}")
+                for c in ssd.system.connections if c.endElement is not None]
+    table = default_connections(sets, thermal)
+    assert len(internal) == len(table)
+    assert internal == [(c.source, c.target) for c in table]
+    outputs = [f"{c.startElement}.{c.startConnector}" for c in ssd.system.connections if c.endElement is None]
+    assert outputs == NOSE and [c.name for c in ssd.system.connectors] == [n.split(".", 1)[1] for n in NOSE]
+
+    # connector kinds as in the modelDescription; parameter values as the master sets them
+    kinds = {(n, k.name): k.kind for n, c in components.items() for k in c.connectors}
+    assert kinds[("spindle", "front.F_x")] == "input" and kinds[("front", "F_x")] == "output"
+    assert kinds[("spindle", "speed")] == "parameter" and kinds[("front", "set_name")] == "parameter"
+    expected = instance_parameters(cfg, settings, thermal)
+    assert {n: _bindings(c) for n, c in components.items()} == expected
+    assert expected["rear"]["set_name"] == "rear"
+
+    root = ET.fromstring(zipfile.ZipFile(path).read("SystemStructure.ssd"))
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon"}
+    assert float(root.find("ssd:DefaultExperiment", ns).get("stopTime")) == 0.25
+    annotation = root.find(f"ssd:System/ssd:Annotations/ssc:Annotation[@type='{ANNOTATION_TYPE}']", ns)
+    coupling = annotation[0]
+    assert float(coupling.get("fastStep")) == pytest.approx(2 * math.pi / cfg.speed / 16, rel=1e-15)
+    rates = [r.get("connection") for r in coupling]
+    assert rates == [f"{c.source} -> {c.target}" for c in table if c.rate == "slow"]
+    assert len(rates) == (14 if thermal else 0)
+
+
+@pytest.mark.parametrize("scheme,sequential", [("jacobi", False), ("gauss-seidel", True)])
+def test_fmu_container_from_the_ssp_equals_the_master(built_fmus, tmp_path, scheme, sequential):
+    """fmu-manipulation-toolbox builds an FMU container from the .ssp (its SSD reader takes components
+    and connections; the parameter bindings are given as the container's start values). Its parallel
+    mode is Jacobi, its sequential mode steps in the SSD's component order (bearing sets, then the
+    spindle: Gauss-Seidel); it initializes in that order too. 2 revolutions at 16 steps, thermal off."""
+    pytest.importorskip("fmu_manipulation_toolbox")
+    from fmpy.ssp.ssd import read_ssd
+    from fmu_manipulation_toolbox.assembly import Assembly
+
+    fmu_dir = built_fmus["SpindleFMU"].parent
+    cfg = load_config(None, {"operating": {"thermal_effect": False}})
+    settings = CouplingSettings(scheme=scheme)
+    h = 2 * math.pi / cfg.speed / settings.fast_per_revolution
+    n = 2 * settings.fast_per_revolution
+    path = write_ssp(None, fmu_dir, tmp_path / "SpindleSystem.ssp", thermal=False, settings=settings, stop_time=n * h)
+
+    assembly = Assembly(path, default_step_size=h, fmu_directory=tmp_path)
+    assembly.root.sequential = sequential
+    ssd = read_ssd(str(path))
+    names = dict(zip([c.name for c in ssd.system.elements], assembly.root.fmu_names_list))
+    for component in ssd.system.elements:
+        for b in component.parameterBindings:
+            for s in b.parameterValues:
+                for p in s.parameters:
+                    assembly.root.add_start_value(names[component.name], p.name, p.value)
+    assembly.make_fmu(filename="container.fmu")
+    outputs = [name.split(".", 1)[1] for name in NOSE]
+    # the container loads the pythonfmu FMUs into the interpreter that simulates it: run it in a
+    # fresh one (as a user's tool would), not inside pytest's, which has loaded many FMUs before
+    script = ("import sys, numpy as np; from fmpy import simulate_fmu; "
+              "r = simulate_fmu(sys.argv[1], stop_time=float(sys.argv[2]), step_size=float(sys.argv[3]), "
+              "output_interval=float(sys.argv[3]), output=sys.argv[5:]); "
+              "np.save(sys.argv[4], r)")
+    saved = tmp_path / "container_result.npy"
+    done = subprocess.run([sys.executable, "-c", script, str(tmp_path / "container.fmu"), repr(n * h), repr(h),
+                           str(saved), *outputs], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, f"the container run failed ({done.returncode}): {done.stderr[-2000:]}"
+    res = np.load(saved)
+
+    master, params = build_master(cfg, {**fmu_paths(fmu_dir), "thermal": None}, settings)
+    try:
+        master.initialize(params)
+        master.run(n * h)
+    finally:
+        master.close()
+    t, values, _, _ = master.recording.arrays()
+    assert len(res) == len(t) == n + 1
+    np.testing.assert_allclose(res["time"], t, rtol=0, atol=1e-12)
+    for name, out in zip(NOSE, outputs):
+        ref = values[:, master.record_names.index(name)]
+        scale = np.abs(ref).max()
+        assert scale > 0
+        # equal to rounding (the container's communication times differ from the master's in the last bit)
+        assert np.abs(res[out] - ref).max() <= 1e-10 * scale, name
+
+
+def test_cli_writes_the_package(built_fmus, tmp_path, capsys):
+    from spindlecosim.orchestrator.cli import main
+
+    out = tmp_path / "sub" / "S.ssp"
+    assert main(["ssp", "--fmus", str(built_fmus["SpindleFMU"].parent), "--out", str(out), "--thermal", "off",
+                 "--scheme", "jacobi"]) == 0
+    assert "SSP package" in capsys.readouterr().out
+    ssd = zipfile.ZipFile(out).read("SystemStructure.ssd").decode()
+    assert 'scheme="jacobi"' in ssd and "ThermalFMU" not in ssd
