@@ -2,6 +2,7 @@
 
 import csv
 
+import numpy as np
 import pytest
 
 from spindlecosim.orchestrator.cli import main
@@ -31,6 +32,13 @@ def test_run_and_show(built_fmus, tmp_path, capsys):
     assert main(["run", "--thermal", "off", "--duration", "0.06", "--fmus", str(built_fmus["SpindleFMU"].parent),
                  "--out", str(tmp_path)]) == 0
     assert (tmp_path / "run.npz").is_file() and (tmp_path / "response_nose_y.png").is_file()
+    from spindlecosim.orchestrator.cosim.results import load_result
+
+    res = load_result(tmp_path / "run.npz")
+    rows = (tmp_path / "run.csv").read_text().splitlines()  # the CSV beside the npz holds the same series
+    assert rows[0].split(",")[:2] == ["time [s]", f"{res.names[0]} [{res.units[res.names[0]]}]"]
+    table = np.loadtxt(tmp_path / "run.csv", delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(table, np.column_stack([res.time, res.values]))
     assert main(["show", str(tmp_path / "run.npz"), "--plot", str(tmp_path / "plots")]) == 0
     assert "status: completed" in capsys.readouterr().out
 

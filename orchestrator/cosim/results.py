@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_path
+from ..atomic import atomic_path, atomic_write
 
 
 #: arrays every result file holds
@@ -73,7 +73,22 @@ class RunResult:
         atomic_path(path, lambda tmp: np.savez_compressed(
             tmp, time=self.time, values=self.values, strobe_time=self.strobe_time, strobe_values=self.strobe_values,
             names=np.array(self.names, dtype=str), units=json.dumps(self.units), meta=json.dumps(meta, default=str)))
+        self.save_csv(path.with_suffix(".csv"))
         return path
+
+    def save_csv(self, path: str | Path) -> Path:
+        """The time series as CSV (written beside every ``.npz``): a header ``time [s], name [unit],
+        ...``, one row per output instant, SI values; for spreadsheets and other tools."""
+        import csv
+
+        header = ["time [s]"] + [f"{n} [{self.units.get(n, '')}]".replace(" []", "") for n in self.names]
+
+        def write(f):
+            w = csv.writer(f)
+            w.writerow(header)
+            w.writerows(np.column_stack([self.time, self.values]).tolist())
+
+        return atomic_write(path, write)
 
 
 def load_result(path: str | Path) -> RunResult:
