@@ -70,8 +70,11 @@ class DocumentedSlave(Fmi2Slave):
         me = weakref.ref(self)
         kwargs = dict(causality=causality, description=f"[{unit}] {description}" if unit else description,
                       variability=variability,
-                      getter=lambda a=attr: getattr(me(), a),
-                      setter=lambda v, a=attr, n=name: setattr(me(), a, me().checked(n, v)))
+                      getter=lambda a=attr: getattr(me(), a))
+        if bounds is None:  # the usual case, every coupling step: no check in the way
+            kwargs["setter"] = lambda v, a=attr: setattr(me(), a, v)
+        else:
+            kwargs["setter"] = lambda v, a=attr, n=name: setattr(me(), a, me().checked(n, v))
         if initial is not None:
             kwargs["initial"] = initial
         var = var_cls(name, start=start, **kwargs)

@@ -360,6 +360,15 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--preload", type=float, help="bearing preload [N]")
         sp.add_argument("--thermal", choices=("on", "off"), help="thermal effect on or off")
 
+    def coupling(sp, note=""):
+        sp.add_argument("--fast-per-rev", type=int, default=16,
+                        help=f"fast coupling steps per revolution (default 16){note}")
+        sp.add_argument("--slow-interval", type=float, default=1.0, help="thermal coupling interval [s] (default 1)")
+        sp.add_argument("--scheme", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
+                        help="ordering (default gauss-seidel)")
+        sp.add_argument("--coupling", choices=("jacobian", "zoh"), default="jacobian",
+                        help="bearing force inside a spindle step: F0 - K (q - q0) ('jacobian', default) or held ('zoh')")
+
     sp = sub.add_parser("config", help="print the built-in default configuration (a template to edit)")
     sp.set_defaults(func=cmd_config)
 
@@ -371,11 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("run", help="co-simulate the coupled system (spindle, bearing sets, thermal network) and plot the nose response")
     common(sp)
     sp.add_argument("--duration", type=float, default=0.5, help="simulated time [s] (default 0.5)")
-    sp.add_argument("--fast-per-rev", type=int, default=16, help="fast coupling steps per revolution (default 16)")
-    sp.add_argument("--slow-interval", type=float, default=1.0, help="thermal coupling interval [s] (default 1)")
-    sp.add_argument("--scheme", choices=("gauss-seidel", "jacobi"), default="gauss-seidel", help="ordering (default gauss-seidel)")
-    sp.add_argument("--coupling", choices=("jacobian", "zoh"), default="jacobian",
-                    help="bearing force inside a spindle step: F0 - K (q - q0) ('jacobian', default) or held ('zoh')")
+    coupling(sp)
     sp.add_argument("--output-per-rev", type=int, default=16, help="recorded samples per revolution (default 16; must divide --fast-per-rev)")
     sp.add_argument("--fmus", type=Path, default=Path("build/fmus"), help="FMU folder, built there if missing (default build/fmus)")
     sp.add_argument("--out", type=Path, default=Path("results"), help="output folder (default results)")
@@ -384,10 +389,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("ssp", help="write the coupled system as an SSP 1.0 package (SystemStructure.ssd + FMUs) for other tools")
     common(sp)
     sp.add_argument("--duration", type=float, default=1.0, help="DefaultExperiment stop time [s] (default 1)")
-    sp.add_argument("--fast-per-rev", type=int, default=16, help="fast coupling steps per revolution, kept as an annotation (default 16)")
-    sp.add_argument("--slow-interval", type=float, default=1.0, help="thermal coupling interval [s], kept as an annotation (default 1)")
-    sp.add_argument("--scheme", choices=("gauss-seidel", "jacobi"), default="gauss-seidel", help="ordering, kept as an annotation")
-    sp.add_argument("--coupling", choices=("jacobian", "zoh"), default="jacobian", help="interface treatment ('zoh' drops the tangent connections)")
+    coupling(sp, "; the coupling options go into the package as an annotation")
     sp.add_argument("--fmus", type=Path, default=Path("build/fmus"), help="FMU folder, built there if missing (default build/fmus)")
     sp.add_argument("--out", type=Path, default=Path("build/SpindleSystem.ssp"), help="package file (default build/SpindleSystem.ssp)")
     sp.set_defaults(func=cmd_ssp)

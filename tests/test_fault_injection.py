@@ -117,7 +117,9 @@ def _check_intact_and_resume(out, calls_dir, params):
     assert not leftovers(out)
 
 
-def test_killed_parent_leaves_no_orphan_workers_and_resume_computes_only_the_missing(tmp_path):
+def _sweep_past_two_points(tmp_path):
+    """A local-pool sweep of slow points in its own session, once two points are saved; returns
+    (process, sweep folder, calls folder, params, its children: workers and resource tracker)."""
     calls_dir = tmp_path / "calls"
     calls_dir.mkdir()
     out = tmp_path / "sweep"
@@ -125,13 +127,27 @@ def test_killed_parent_leaves_no_orphan_workers_and_resume_computes_only_the_mis
     proc = _start_sweep(tmp_path, out, params)
     try:
         _wait_points(proc, out, 2)
-        children = psutil.Process(proc.pid).children(recursive=True)  # the workers and the resource tracker
+        return proc, out, calls_dir, params, psutil.Process(proc.pid).children(recursive=True)
+    except BaseException:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        raise
+
+
+def _survivors(children, timeout=5.0):
+    """The children still running (not zombies) after ``timeout`` s."""
+    _, alive = psutil.wait_procs(children, timeout=timeout)
+    return [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+
+
+def test_killed_parent_leaves_no_orphan_workers_and_resume_computes_only_the_missing(tmp_path):
+    proc, out, calls_dir, params, children = _sweep_past_two_points(tmp_path)
+    try:
         assert len(children) >= 3, children
         os.kill(proc.pid, signal.SIGKILL)  # the parent only, as `kill -9 <pid>` does
         proc.wait()
         t0 = time.monotonic()
-        gone, alive = psutil.wait_procs(children, timeout=5)
-        alive = [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+        alive = _survivors(children)
         assert not alive, f"still running {time.monotonic() - t0:.1f} s after the parent died: {alive}"
     finally:
         with_pgid = [p for p in psutil.process_iter(["pid"]) if _pgid(p.pid) == proc.pid]
@@ -149,14 +165,8 @@ def _pgid(pid):
 
 
 def test_sigint_stops_the_sweep_promptly_and_resume_completes(tmp_path):
-    calls_dir = tmp_path / "calls"
-    calls_dir.mkdir()
-    out = tmp_path / "sweep"
-    params = {"calls_dir": str(calls_dir), "sleep_s": 0.3}
-    proc = _start_sweep(tmp_path, out, params)
+    proc, out, calls_dir, params, children = _sweep_past_two_points(tmp_path)
     try:
-        _wait_points(proc, out, 2)
-        children = psutil.Process(proc.pid).children(recursive=True)
         os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C in a terminal: the whole foreground group
         stdout, stderr = proc.communicate(timeout=20)
     finally:
@@ -166,8 +176,7 @@ def test_sigint_stops_the_sweep_promptly_and_resume_completes(tmp_path):
     assert proc.returncode == 130, stderr
     assert "status: interrupted" in stdout
     assert "interrupted after" in stderr and "run again to resume" in stderr
-    _, alive = psutil.wait_procs(children, timeout=5)
-    assert not [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+    assert not _survivors(children)
     assert not leftovers(out)
     _check_intact_and_resume(out, calls_dir, params)
 
