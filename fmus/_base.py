@@ -216,16 +216,24 @@ class DocumentedSlave(Fmi2Slave):
         def arrays(groups):
             return [(flat, np.array(idx, dtype=np.intp), np.array(pos, dtype=np.intp)) for flat, idx, pos in groups.values()]
 
+        def run(idx):  # a contiguous run of an array is a slice (about twice as fast as a fancy index)
+            if idx.size and np.array_equal(idx, idx[0] + np.arange(idx.size)):
+                return slice(int(idx[0]), int(idx[0]) + idx.size)
+            return idx
+
         get_groups, set_groups = arrays(get_groups), arrays(set_groups)
         # one array, in the host's order: no gather/scatter through positions needed; a symmetric
         # matrix's mirrored entries are copied from the primary ones after the scatter
         get_whole = len(get_groups) == 1 and not scalars
+        if get_whole:
+            flat, idx, pos = get_groups[0]
+            get_groups = [(flat, run(idx), pos)]
         set_whole = None
         if len(set_groups) == 1 and not scalars:
             flat, idx, pos = set_groups[0]
             first = np.r_[True, pos[1:] != pos[:-1]]  # the primary index of each position
             if np.array_equal(pos[first], np.arange(len(key))):
-                set_whole = (idx[first], idx[~first], idx[np.flatnonzero(~first) - 1])
+                set_whole = (run(idx[first]), idx[~first], idx[np.flatnonzero(~first) - 1])
         if len(self._plans) > 256:  # a host inventing new lists all the time: do not grow without bound
             self._plans.clear()
         plan = (get_groups, set_groups, scalars, get_whole, set_whole, len(key))

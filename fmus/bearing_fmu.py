@@ -128,12 +128,15 @@ class BearingFMU(DocumentedSlave):
                 float(self.lubricant_temperature), float(self.preload), float(self.axial_growth)]
 
     def _needs_solve(self) -> bool:
-        """Whether the quasi-static state must be solved again for the current inputs."""
-        now, then = self._slow_inputs(), self._model_inputs
-        if then is None or now[1:] != then[1:]:
+        """Whether the quasi-static state must be solved again for the current inputs (every step:
+        the inputs compared as they are, the speed last and only when it moved)."""
+        then = self._model_inputs
+        if then is None or (self.eps_ball, self.eps_inner, self.eps_outer, self.lubricant_temperature, self.preload,
+                            self.axial_growth) != then[1:]:
             return True
-        w, w0 = now[0], then[0]
-        return needs_resolve(w, w0, float(self.speed_resolve_relative), float(self.speed_resolve_absolute))
+        w, w0 = self.speed, then[0]
+        return w != w0 and needs_resolve(float(w), w0, float(self.speed_resolve_relative),
+                                         float(self.speed_resolve_absolute))
 
     def _solve(self, time: float | None = None):
         """Solve the quasi-static state; at ``time`` (a re-solve during the run) the effective-time
@@ -165,7 +168,7 @@ class BearingFMU(DocumentedSlave):
         if not result.converged:
             self.log(f"bearing set {self.bset_name!r}: quasi-static solve did not converge: {result.message}")
         self.solved_for = self._slow_inputs()
-        self._model_inputs = list(self.solved_for)
+        self._model_inputs = tuple(self.solved_for)
 
     def _speed_ratio(self) -> float:
         """speed / solved speed (the cage speed scales with it between solutions); 1 at rest."""
@@ -206,7 +209,7 @@ class BearingFMU(DocumentedSlave):
         # the restored inputs may differ from those the cached quasi-static state was solved for
         # solved_for (saved with the state) holds the inputs the restored solution was solved for: with
         # the speed threshold they may differ from the current inputs
-        if self.state is None or self._model_inputs != list(self.solved_for):
+        if self.state is None or self._model_inputs != tuple(self.solved_for):
             count, cage = int(self.solve_count), float(self.cage_speed)
             self._solve_at(list(self.solved_for))
             self.solve_count, self.cage_speed = count, cage

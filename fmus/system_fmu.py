@@ -158,21 +158,19 @@ class SpindleSystem(DocumentedSlave):
         self.temperature_out[:] = values[n1 + n2:]
 
     def _publish(self):
-        self.master.read_all()  # the master reads variables only recorded on its recording steps
-        b = self.master.buffers["spindle"]
-        names = self.master.out_names["spindle"]
+        master = self.master
+        master.read_all()  # the master reads variables only recorded on its recording steps
         for i, d in enumerate(DOF_NAMES):
-            self.nose_out[i] = b[names.index(f"nose.{d}")]
-            self.nose_out[5 + i] = b[names.index(f"nose.v_{d}")]
+            self.nose_out[i] = master.value(f"spindle.nose.{d}")
+            self.nose_out[5 + i] = master.value(f"spindle.nose.v_{d}")
         for k, s in enumerate(self.set_names):
-            bs, ns = self.master.buffers[s], self.master.out_names[s]
             for i, f in enumerate(FORCE_NAMES):
-                self.force_out[k, i] = bs[ns.index(f)]
-        if "thermal" in self.master.instances:
-            bt, nt = self.master.buffers["thermal"], self.master.out_names["thermal"]
+                self.force_out[k, i] = master.value(f"{s}.{f}")
+        if "thermal" in master.instances:
+            nt = master.out_names["thermal"]
             for i, name in enumerate(self.temperature_names):
                 if f"T.{name}" in nt:
-                    self.temperature_out[i] = bt[nt.index(f"T.{name}")]
+                    self.temperature_out[i] = master.value(f"thermal.T.{name}")
 
     def terminate(self):
         if self.master is not None:

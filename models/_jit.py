@@ -26,6 +26,17 @@ numba = _load_numba()
 JIT = numba is not None
 
 
-def njit(fn):
-    """numba.njit(cache=True) when the compiled kernels are on, else ``fn`` itself."""
-    return numba.njit(cache=True)(fn) if JIT else fn
+#: floating-point reassociation and fused multiply-add only (no "no NaN / no inf" assumptions, so
+#: a diverging state still comes out as NaN or inf and is caught): lets LLVM vectorise the dot
+#: products of the stepping kernels; results differ from the strict order by round-off
+FAST_FLAGS = {"reassoc", "contract", "nsz"}
+
+
+def njit(fn=None, *, fast: bool = False):
+    """numba.njit(cache=True) when the compiled kernels are on, else ``fn`` itself; ``fast``: with
+    :data:`FAST_FLAGS` (the dense linear-algebra loops)."""
+    if fn is None:
+        return lambda f: njit(f, fast=fast)
+    if not JIT:
+        return fn
+    return numba.njit(cache=True, fastmath=FAST_FLAGS if fast else False)(fn)

@@ -361,7 +361,7 @@ _NO_INDEX = np.zeros(0, dtype=np.int64)
 _NO_VALUES = np.zeros(0)
 
 
-@_njit
+@_njit(fast=True)
 def _woodbury_into(einv, idx, kbs, af, W, H):
     """W = E^-1[:, idx], H = S (I + G S)^-1 with S = (1 - af) kbs, G = E^-1[idx, idx]."""
     n, m = einv.shape[0], idx.size
@@ -369,19 +369,21 @@ def _woodbury_into(einv, idx, kbs, af, W, H):
         for j in range(m):
             W[i, j] = einv[i, idx[j]]
     # M^T H^T = S^T with M = I + G S: Gaussian elimination with partial pivoting
+    G = np.empty((m, m))
+    S = np.empty((m, m))
     Mt = np.empty((m, m))
     X = np.empty((m, m))
     for i in range(m):
         for j in range(m):
-            X[i, j] = (1 - af) * kbs[j, i]
-            Mt[i, j] = 1.0 if i == j else 0.0
-    for i in range(m):  # Mt[j, i] += sum_k G[i, k] S[k, j], skipping the zeros of S (block-diagonal)
-        for k in range(m):
-            g = einv[idx[i], idx[k]]
-            for j in range(m):
-                skj = kbs[k, j]
-                if skj != 0.0:
-                    Mt[j, i] += g * (1 - af) * skj
+            G[i, j] = einv[idx[i], idx[j]]
+            S[i, j] = (1 - af) * kbs[i, j]
+    for i in range(m):
+        for j in range(m):
+            X[i, j] = S[j, i]
+            acc = 0.0
+            for k in range(m):
+                acc += G[j, k] * S[k, i]
+            Mt[i, j] = acc + (1.0 if i == j else 0.0)
     for c in range(m):
         p = c
         big = abs(Mt[c, c])
@@ -417,31 +419,38 @@ def _woodbury_jit(einv, idx, kbs, af):
     _woodbury_into(einv, idx, kbs, af, W, H)
     return W, H
 
-@_njit
+@_njit(fast=True)
 def _steps_jit(n_steps, t_start, f_static, rot, amp, speed, phase, q, v, a, f, abc, einv, W, H, idx, kbs, bfull, coef):
     af, c0, c1, c2, g, dt = coef[0], coef[1], coef[2], coef[3], coef[4], coef[5]
     n = q.size
     m = idx.size
+    y = np.empty(3 * n)  # [q, v, a]: one contiguous operand for the [A B C] product
     rhs = np.empty(n)
     qn = np.empty(n)
     fn = np.empty(n)
-    y = np.empty(m)
+    qb = np.empty(m)
+    yb = np.empty(m)
     for k in range(1, n_steps + 1):
         for i in range(n):
             fn[i] = f_static[i]
+            y[i] = q[i]
+            y[n + i] = v[i]
+            y[2 * n + i] = a[i]
         if rot.size:  # the rotating force at the end of the step
             t = t_start + k * dt
             fn[rot[0]] = f_static[rot[0]] + amp * math.cos(speed * t + phase)
             fn[rot[0] + 1] = f_static[rot[0] + 1] + amp * math.sin(speed * t + phase)
         for i in range(n):
             s = 0.0
-            for j in range(n):
-                s += abc[i, j] * q[j] + abc[i, n + j] * v[j] + abc[i, 2 * n + j] * a[j]
+            for j in range(3 * n):
+                s += abc[i, j] * y[j]
             rhs[i] = (1 - af) * fn[i] + af * f[i] + s + bfull[i]
+        for j in range(m):
+            qb[j] = q[idx[j]]
         for i in range(m):
             s = 0.0
             for j in range(m):
-                s += kbs[i, j] * q[idx[j]]
+                s += kbs[i, j] * qb[j]
             rhs[idx[i]] -= af * s
         for i in range(n):
             s = 0.0
@@ -449,15 +458,17 @@ def _steps_jit(n_steps, t_start, f_static, rot, amp, speed, phase, q, v, a, f, a
                 s += einv[i, j] * rhs[j]
             qn[i] = s
         if m:
+            for j in range(m):
+                qb[j] = qn[idx[j]]
             for i in range(m):
                 s = 0.0
                 for j in range(m):
-                    s += H[i, j] * qn[idx[j]]
-                y[i] = s
+                    s += H[i, j] * qb[j]
+                yb[i] = s
             for i in range(n):
                 s = 0.0
                 for j in range(m):
-                    s += W[i, j] * y[j]
+                    s += W[i, j] * yb[j]
                 qn[i] -= s
         for i in range(n):
             an = c0 * (qn[i] - q[i]) - c1 * v[i] - c2 * a[i]
@@ -466,7 +477,7 @@ def _steps_jit(n_steps, t_start, f_static, rot, amp, speed, phase, q, v, a, f, a
             q[i] = qn[i]
             f[i] = fn[i]
 
-@_njit
+@_njit(fast=True)
 def _interval_jit(n_steps, t_start, f_static, rot, amp, speed, phase, q, v, a, f, abc, einv, W, H, idx, kbs, bfull, coef,
              force_local, q0_local, use_q0, out_index, disp_out, vel_out):
     """A coupling interval: b = F + K q0 on idx, the Woodbury factors, the external force now,

@@ -184,6 +184,19 @@ def test_vectorised_access_equals_the_per_variable_path_through_fmpy(built_fmus,
         fmu.set_group(group)
         assert Fmi2Slave.get_real(slave, order) == (2.0 * np.array(values)).tolist()
 
+        # the variables bound to one array, in its element order: a contiguous run (the slice path)
+        runs = {}
+        for vr, (flat, index) in slave._elements.items():
+            runs.setdefault(id(flat), []).append((index[0], vr))
+        for run in runs.values():
+            order = [vr for _, vr in sorted(run)]
+            per_variable = Fmi2Slave.get_real(slave, order)
+            assert fmu.get_reals(order) == per_variable
+            if all(slave.vars[vr].causality.name == "input" for vr in order):
+                values = list(3e-3 * (1.0 + rng.random(len(order))))
+                fmu.set_reals(order, values)
+                assert Fmi2Slave.get_real(slave, order) == values
+
         if cls_name == "SpindleFMU":  # a tangent input is written to both triangles
             fmu.set({"front.K_1_2": 7.0})
             np.testing.assert_array_equal(slave.stiffness_in, slave.stiffness_in.T)
@@ -196,3 +209,63 @@ def test_vectorised_access_equals_the_per_variable_path_through_fmpy(built_fmus,
 
 def _arrays(slave):
     return [n for n in ("force_in", "stiffness_in", "reference_in", "q_in") if hasattr(slave, n)]
+
+
+def test_master_passes_contiguous_inputs_from_the_store_and_gathers_the_others(built_fmus):
+    """The default table puts every fast input in one contiguous run of the output store (the sets'
+    forces and tangents for the spindle, the spindle's displacements at each set): those buffers are
+    the store itself. Listing the spindle's inputs rear set first breaks the run, so they are gathered;
+    the coupled result is the same to the bit."""
+    from spindlecosim.orchestrator.cosim.master import Master
+    from spindlecosim.orchestrator.cosim.runner import CouplingSettings, build_master
+
+    cfg = load_config()
+    paths = {"spindle": built_fmus["SpindleFMU"], "bearing": built_fmus["BearingFMU"], "thermal": None}
+    recorded = []
+    for reorder in (False, True):
+        master, params = build_master(cfg, paths, CouplingSettings())
+        if reorder:
+            def rear_to_spindle_first(c):
+                return not (c.rate == "fast" and c.split("source")[0] == "rear" and c.split("target")[0] == "spindle")
+
+            master = Master(master.instances, sorted(master.connections, key=rear_to_spindle_first),
+                            fast_order=master.fast_order, fast_step=master.fast_step, record=master.record_names,
+                            output_every=master.output_every, strobe_every=master.strobe_every)
+        try:
+            for name in master.fast_order:
+                group, src, _ = master.inputs[("fast", name)]
+                contiguous = not (reorder and name == "spindle")
+                assert (src is None) == contiguous, name
+                assert np.shares_memory(group.values, master._store) == contiguous, name
+            master.initialize(params)
+            for _ in range(64):
+                master.step_fast()
+            recorded.append(master.recording.arrays()[1])
+        finally:
+            master.close()
+    assert recorded[0].shape == recorded[1].shape and recorded[0].size
+    np.testing.assert_array_equal(recorded[0], recorded[1])
+
+
+def test_instances_of_one_fmu_share_its_unpacked_archive(built_fmus, tmp_path):
+    """Instances of one FMU file in a process share one extracted folder, which outlives them (the
+    library stays mapped: a sweep worker's hundredth point instantiates as fast as its second); a
+    changed file is extracted anew."""
+    import shutil
+
+    path = built_fmus["BearingFMU"]
+    with FmuInstance(path, "a") as a, FmuInstance(path, "b") as b:
+        assert a.unzip_dir == b.unzip_dir
+        a.initialize()
+        b.initialize()
+    folder = a.unzip_dir
+    with FmuInstance(path, "c") as c:  # after the others were freed: the same folder, still working
+        assert c.unzip_dir == folder
+        c.initialize()
+        c.do_step(0.0, 1e-4)
+        assert math.isfinite(c.get_reals(c.refs(["F_y"]))[0])
+    copy = tmp_path / "BearingFMU.fmu"
+    shutil.copyfile(path, copy)
+    with FmuInstance(copy, "d") as d:
+        assert d.unzip_dir != folder
+

@@ -64,8 +64,7 @@ def test_coupled_spindle_and_bearings_in_libcosim_equal_the_master_with_jacobi(b
     master.initialize(params)
     for _ in range(n):
         master.step_fast()
-    names = master.out_names["spindle"]
-    ours = [float(master.buffers["spindle"][names.index(v)]) for v in ("nose.y", "nose.z", "front.y")]
+    ours = [master.value(f"spindle.{v}") for v in ("nose.y", "nose.z", "front.y")]
     master.close()
 
     ex = CosimExecution.from_step_size(step_size=int(round(h * 1e9)))  # libcosim steps in ns

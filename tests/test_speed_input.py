@@ -222,8 +222,7 @@ def test_system_fmu_with_a_changing_speed_input_equals_the_master_schedule(built
         for _ in range(n):
             master.step_fast()
         master.read_all()  # (the recorded-only variables are read on recording steps)
-        names = master.out_names["spindle"]
-        ours = [float(master.buffers["spindle"][names.index(v)]) for v in ("nose.y", "nose.z")]
+        ours = [master.value(f"spindle.{v}") for v in ("nose.y", "nose.z")]
     finally:
         master.close()
     assert master.speed == pytest.approx(w0 + (w1 - w0) * (n - 1) * h / ramp, rel=1e-12)  # ramp to its end

@@ -6,8 +6,11 @@ log messages (pythonfmu slaves log the exception text before returning an error 
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import shutil
+import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -45,17 +48,51 @@ class RealGroup:
         self._ptr = values.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
 
+class _Unpacked:
+    """An FMU archive extracted once per process: its model description, its folder, and a handle on
+    its binary that stays open until the process ends, so the library is never unmapped while a
+    pythonfmu slave's objects may still be collected (see :meth:`FmuInstance.close`)."""
+
+    _cache: dict = {}
+    _lock = threading.Lock()
+
+    def __init__(self, path: Path):
+        self.md = read_model_description(str(path))
+        self.unzip_dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix="spindlecosim_fmu_"))
+        self.anchor = None  # the library handle, taken at the first instantiation (fmpy finds the binary)
+        atexit.register(shutil.rmtree, self.unzip_dir, True)
+
+    @classmethod
+    def of(cls, path: Path) -> "_Unpacked":
+        """The unpacked archive of ``path``, extracted again when the file changed (size or mtime)."""
+        st = path.stat()
+        key = (str(path.resolve()), st.st_size, st.st_mtime_ns)
+        with cls._lock:
+            unpacked = cls._cache.get(key)
+            if unpacked is None:
+                unpacked = cls._cache[key] = cls(path)
+            return unpacked
+
+
 class FmuInstance:
-    """One instantiated co-simulation FMU. Variables are addressed by name."""
+    """One instantiated co-simulation FMU. Variables are addressed by name.
+
+    Without ``unzip_dir`` the archive is extracted once per process and shared by every instance of
+    the same FMU file (a sweep worker runs hundreds of points: extracting, parsing and unloading
+    per point cost about 0.2-0.4 s of each); with ``unzip_dir`` it is extracted there (the caller's
+    folder: left in place)."""
 
     def __init__(self, path: str | Path, instance_name: str, unzip_dir: str | Path | None = None):
         self.path = Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"FMU {str(self.path)!r} does not exist (build it with 'spindle-cosim build')")
         self.name = instance_name
-        self.md = read_model_description(str(self.path))
-        self._own_dir = unzip_dir is None
-        self.unzip_dir = extract(str(self.path), unzipdir=None if unzip_dir is None else str(unzip_dir))
+        self._unpacked = _Unpacked.of(self.path) if unzip_dir is None else None
+        if self._unpacked is not None:
+            self.md, self.unzip_dir = self._unpacked.md, self._unpacked.unzip_dir
+        else:
+            self.md = read_model_description(str(self.path))
+            self.unzip_dir = extract(str(self.path), unzipdir=str(unzip_dir))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log: list[str] = []
@@ -77,6 +114,8 @@ class FmuInstance:
         # can receive them directly, one per instance.
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        if self._unpacked is not None and self._unpacked.anchor is None:
+            self._unpacked.anchor = ctypes.CDLL(self.fmu.dll._name)  # the same library: one more reference
         self._call("instantiate", lambda: self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True))
         # the per-step calls go to the library's functions directly (fmpy's getReal/setReal build
         # ctypes arrays on every call; its fmi2* wrappers add two Python frames), status checked here
@@ -198,17 +237,17 @@ class FmuInstance:
         self.fmu.freeFMUstate(state)
 
     def close(self) -> None:
-        """Terminate, free the instance, and unload the FMU's library - in that order, with a garbage
-        collection in between: a pythonfmu slave sits in reference cycles (its variables' getters
-        capture it), so it is only collected by the GC; collected after the library is unloaded, its
-        objects would call into unmapped code (a segmentation fault at some later GC pass)."""
+        """Terminate, free the instance, and release the FMU's library. A pythonfmu slave sits in
+        reference cycles (its variables' getters capture it), so it is only collected by the GC;
+        collected after its library is unmapped, its objects would call into unmapped code (a
+        segmentation fault at some later GC pass). A shared archive's library stays mapped (the
+        process holds a handle on it), so nothing more is needed; an archive of its own is
+        unloaded after a garbage collection."""
         import gc
 
         if self.failed:
             # a pythonfmu slave that returned fmi2Fatal must not be called again (terminating it
             # crashes the process); its instance and library stay until the process ends
-            if self._own_dir:
-                shutil.rmtree(self.unzip_dir, ignore_errors=True)
             return
         try:
             self.fmu.terminate()
@@ -218,13 +257,13 @@ class FmuInstance:
             self.fmu.fmi2FreeInstance(self.fmu.component)
         except Exception:
             pass
-        gc.collect()
+        shared = self._unpacked is not None and self._unpacked.anchor is not None
+        if not shared:
+            gc.collect()
         try:
             self.fmu.freeLibrary()
         except Exception:
             pass
-        if self._own_dir:
-            shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
     def __enter__(self):
         return self

@@ -10,9 +10,10 @@ steps all. Slow loop (every ``slow_every`` fast steps): ``slow`` connections, av
 ``init`` connections are exchanged once, in initialization mode.
 
 The per-step exchange allocates nothing: every output lands in one store (a numpy vector written by
-fmi2GetReal through preallocated ctypes buffers, :class:`.host.RealGroup`), each instance's inputs are
-gathered from it by one ``take`` into its own preallocated buffer, and variables that are only
-recorded are read on the steps that record them.
+fmi2GetReal through preallocated ctypes buffers, :class:`.host.RealGroup`); an instance's inputs
+are passed straight from it when they are one contiguous run of it (the default system: every fast
+input), else gathered by one ``take`` into their own preallocated buffer. Variables that are only
+recorded are read on the steps that record them, the sources of init connections at initialization.
 
 Speed schedule: ``speed_profile(t) -> rad/s`` (or :meth:`Master.set_speed` before a step) sets the
 input ``speed`` of every fast instance that has one (spindle, bearing sets) at the start of each fast
@@ -88,9 +89,8 @@ class Master:
             if c.rate not in ("fast", "slow", "init"):
                 raise ValueError(f"connection {c.source} -> {c.target}: rate {c.rate!r}, allowed 'fast', 'slow', 'init'")
         self.connections = list(connections)
-        # output buffers: every source of a fast or slow connection (read every step), then the
-        # sources of init connections and the variables only recorded (read at initialization and
-        # on the steps that record), per instance
+        # the outputs read: every source of a fast or slow connection (read every step), then the
+        # sources of init connections and the variables only recorded, per instance
         self.out_names = {name: [] for name in instances}
         for c in sorted(self.connections, key=lambda c: c.rate == "init"):
             inst, var = c.split("source")
@@ -106,52 +106,78 @@ class Master:
             if var not in self.out_names[inst]:
                 self.out_names[inst].append(var)
         self.out_refs = {n: instances[n].refs(v) for n, v in self.out_names.items()}
-        # one store for every output: each instance's buffer is a slice of it, so that gathering the
-        # inputs of an instance (from several sources) is a single take
+        # one store for every output. Each instance's outputs read every step (connected) and on
+        # recording steps (recorded only) are one slice of it, in fast-loop order; the sources of
+        # init connections only sit in a tail region, read at initialization. So an instance whose
+        # inputs all come from one contiguous run of the store (the spindle's from the sets, each
+        # set's from the spindle) reads them from the store itself: no gather at all.
+        n_init = {n: len(v) - self._n_connected[n] - sum(1 for x in v[self._n_connected[n]:] if f"{n}.{x}" in record)
+                  for n, v in self.out_names.items()}
+        order = self.fast_order + [n for n in instances if n not in self.fast_order]
         offsets, total = {}, 0
-        for n, v in self.out_names.items():
+        for n in order:
             offsets[n] = total
-            total += len(v)
+            total += len(self.out_names[n]) - n_init[n]
+        init_offsets = {}
+        for n in order:
+            init_offsets[n] = total
+            total += n_init[n]
         self._store = np.zeros(total)
-        self.buffers = {n: self._store[offsets[n]:offsets[n] + len(v)] for n, v in self.out_names.items()}
-        self._pos = {(n, v): i for n, names in self.out_names.items() for i, v in enumerate(names)}
-        self._out_all = {n: instances[n].real_group(self.out_refs[n], self.buffers[n]) for n in instances}
-        self._out_connected = {n: instances[n].real_group(self.out_refs[n][:self._n_connected[n]],
-                                                          self.buffers[n][:self._n_connected[n]])
-                               for n in instances}
+        self._index = {}  # the store position of each output, aligned with out_names
+        self._out_step, self._out_connected, self._out_init = {}, {}, {}
+        for n in order:
+            names, refs = self.out_names[n], self.out_refs[n]
+            nc = self._n_connected[n]
+            init = [i for i in range(nc, len(names)) if f"{n}.{names[i]}" not in set(record)]
+            step = [i for i in range(len(names)) if i not in init]
+            index = np.empty(len(names), dtype=np.intp)
+            index[step] = offsets[n] + np.arange(len(step))
+            index[init] = init_offsets[n] + np.arange(len(init))
+            self._index[n] = index
+            o, oi = offsets[n], init_offsets[n]
+            self._out_step[n] = instances[n].real_group([refs[i] for i in step], self._store[o:o + len(step)])
+            self._out_connected[n] = instances[n].real_group(refs[:nc], self._store[o:o + nc])
+            self._out_init[n] = instances[n].real_group([refs[i] for i in init], self._store[oi:oi + len(init)])
+        self._pos = {(n, v): int(self._index[n][i]) for n, names in self.out_names.items() for i, v in enumerate(names)}
         self.inputs = {}
         for rate in ("fast", "slow", "init"):
             for name in instances:
                 conns = [c for c in self.connections if c.rate == rate and c.split("target")[0] == name]
                 if conns:
                     refs = instances[name].refs([c.split("target")[1] for c in conns])
-                    src = np.array([offsets[c.split("source")[0]] + self._pos[c.split("source")] for c in conns],
-                                   dtype=np.intp)
+                    src = np.array([self._pos[c.split("source")] for c in conns], dtype=np.intp)
                     avg = np.array([c.average for c in conns], dtype=bool)
-                    group = instances[name].real_group(refs)
+                    run = rate == "fast" and not avg.any() and np.array_equal(src, src[0] + np.arange(src.size))
+                    if run:  # the input buffer is the store's slice: src None, nothing to gather
+                        group, src = instances[name].real_group(refs, self._store[src[0]:src[0] + src.size]), None
+                    else:
+                        group = instances[name].real_group(refs)
                     self.inputs[(rate, name)] = (group, src, avg)
         # averaged slow sources: running sums over the slow interval (positions in the store)
-        avg_src = [src[avg] for (rate, _), (_g, src, avg) in self.inputs.items() if rate == "slow" and avg.any()]
+        avg_src = [src[avg] for (rate, _), (_g, src, avg) in self.inputs.items()
+                   if rate == "slow" and src is not None and avg.any()]
         self._avg_index = np.unique(np.concatenate(avg_src)) if avg_src else np.zeros(0, dtype=np.intp)
         self._avg_sum = np.zeros(self._store.size)
         self._avg_count = 0
-        self._record_index = np.array([offsets[full.partition(".")[0]] + self._pos[tuple(full.split(".", 1))]
-                                       for full in self.record_names], dtype=np.intp)
-        self._fast_index = np.concatenate([np.arange(offsets[n], offsets[n] + len(self.out_names[n]))
-                                           for n in self.fast_order]).astype(np.intp) if self.fast_order else None
+        self._record_index = np.array([self._pos[tuple(full.split(".", 1))] for full in self.record_names],
+                                      dtype=np.intp)
         # the fast loop's per-instance work, precomputed: (instance, input group, its sources in the
-        # store, all outputs, the connected outputs)
+        # store or None, the outputs of a recording step, the connected outputs)
         self._fast_plan = []
         for name in self.fast_order:
             entry = self.inputs.get(("fast", name))
             group, src = (entry[0], entry[1]) if entry is not None else (None, None)
-            self._fast_plan.append((instances[name], group, src, self._out_all[name], self._out_connected[name]))
+            self._fast_plan.append((instances[name], group, src, self._out_step[name], self._out_connected[name]))
         self.recording = Recording(self.record_names)
         # the explode check looks at the last fast instance's outputs (displacements), without the
-        # variables of ``explode_ignore`` recorded from it (speed [rad/s], rotation angle [rad])
+        # variables of ``explode_ignore`` recorded from it (speed [rad/s], rotation angle [rad]): a
+        # slice of the store when they are contiguous there
         checked = self.out_names.get(self.fast_order[-1], []) if self.fast_order else []
-        keep = [i for i, v in enumerate(checked) if v not in explode_ignore]
-        self._explode_view = None if len(keep) == len(checked) else np.array(keep, dtype=np.intp)
+        where = np.array([self._pos[(self.fast_order[-1], v)] for v in checked if v not in explode_ignore],
+                         dtype=np.intp)
+        if where.size and np.array_equal(where, where[0] + np.arange(where.size)):
+            where = slice(int(where[0]), int(where[0]) + where.size)
+        self._explode_where = where
         # the speed schedule: the input ``speed_variable`` of the instances that have one
         self.speed_profile = speed_profile
         self.speed = None  # the speed last set [rad/s]
@@ -167,20 +193,36 @@ class Master:
     # -- data exchange -------------------------------------------------------------------------
     def _read(self, name, everything: bool = True):
         inst = self.instances[name]
-        inst.get_group(self._out_all[name] if everything else self._out_connected[name])
+        inst.get_group(self._out_step[name] if everything else self._out_connected[name])
+        if everything:
+            inst.get_group(self._out_init[name])
 
     def read_all(self):
-        """Refresh every output buffer (also the variables only recorded, which the fast loop reads
-        on recording steps only)."""
+        """Refresh every output (also the variables only recorded, which the fast loop reads on
+        recording steps only, and the sources of init connections)."""
         for name in self.instances:
             self._read(name)
+
+    def outputs(self, name: str) -> np.ndarray:
+        """The last values read of instance ``name``'s outputs, aligned with ``out_names[name]`` (a
+        copy; :meth:`read_all` first for the variables read on recording steps only)."""
+        return self._store[self._index[name]]
+
+    def value(self, full_name: str) -> float:
+        """The last value read of the output "instance.variable"."""
+        inst, _, var = full_name.partition(".")
+        try:
+            return float(self._store[self._pos[(inst, var)]])
+        except KeyError:
+            raise KeyError(f"{full_name!r} is not an output the master reads") from None
 
     def _set(self, rate, name):
         entry = self.inputs.get((rate, name))
         if entry is None:
             return
         group, src, avg = entry
-        np.take(self._store, src, out=group.values)
+        if src is not None:  # (None: the buffer is a slice of the store)
+            np.take(self._store, src, out=group.values)
         if rate == "slow" and self._avg_count and avg.any():
             group.values[avg] = self._avg_sum[src[avg]] / self._avg_count
         self.instances[name].set_group(group)
@@ -205,19 +247,17 @@ class Master:
     def _check(self):
         # one dot product when all is well (finite and no spindle output near the limit); the exact
         # checks only when it says otherwise
-        if self._fast_index is None:
+        if not self.fast_order:
             return
-        spindle = self.buffers.get(self.fast_order[-1])
-        if spindle is not None and self._explode_view is not None:
-            spindle = spindle[self._explode_view]
-        total = float(self._store @ self._store) if self._store.size else 0.0
-        if math.isfinite(total) and (spindle is None or float(spindle @ spindle) <= self.explode_limit ** 2):
+        store = self._store
+        spindle = store[self._explode_where]
+        total = float(store @ store)
+        if math.isfinite(total) and float(spindle @ spindle) <= self.explode_limit ** 2:
             return
         for name in self.fast_order:
-            b = self.buffers[name]
-            if not np.all(np.isfinite(b)):
+            if not np.all(np.isfinite(self.outputs(name))):
                 raise DivergenceError(f"instance {name!r} produced a non-finite output at t = {self.time:.9g} s")
-        if spindle is not None and spindle.size and np.max(np.abs(spindle)) > self.explode_limit:
+        if spindle.size and np.max(np.abs(spindle)) > self.explode_limit:
             raise DivergenceError(
                 f"instance {self.fast_order[-1]!r} output exceeds {self.explode_limit} at t = {self.time:.9g} s "
                 "(an exploding coupled state: shorten the coupling interval or use interface-Jacobian coupling)")
@@ -260,30 +300,34 @@ class Master:
         plan = self._fast_plan
         take, store = np.take, self._store
         if self.scheme == "jacobi":
-            for inst, group, src, out_all, out_connected in plan:
+            for inst, group, src, out_step, out_connected in plan:
                 if group is not None:
-                    take(store, src, out=group.values)
+                    if src is not None:
+                        take(store, src, out=group.values)
                     inst.set_group(group)
-            for inst, group, src, out_all, out_connected in plan:
+            for inst, group, src, out_step, out_connected in plan:
                 inst.do_step(t, h)
-            for inst, group, src, out_all, out_connected in plan:
-                inst.get_group(out_all if everything else out_connected)
+            for inst, group, src, out_step, out_connected in plan:
+                inst.get_group(out_step if everything else out_connected)
         else:
-            for inst, group, src, out_all, out_connected in plan:
+            for inst, group, src, out_step, out_connected in plan:
                 if group is not None:
-                    take(store, src, out=group.values)
+                    if src is not None:
+                        take(store, src, out=group.values)
                     inst.set_group(group)
                 inst.do_step(t, h)
-                inst.get_group(out_all if everything else out_connected)
+                inst.get_group(out_step if everything else out_connected)
         self.timing["fmi"] += wallclock.perf_counter() - t0
         self.step_count = n_next
         self.time = t + h
         self._check()
-        self._accumulate()
-        if self.slow_every and self.step_count % self.slow_every == 0:
-            self.step_slow()
-        strobe = self.strobe_every > 0 and self.step_count % self.strobe_every == 0
-        self._record(strobe)
+        if self.slow_every:
+            self._accumulate()
+            if n_next % self.slow_every == 0:
+                self.step_slow()
+        strobe = self.strobe_every > 0 and n_next % self.strobe_every == 0
+        if everything:
+            self._record(strobe)
 
     def step_slow(self):
         h_slow = self.slow_every * self.fast_step
