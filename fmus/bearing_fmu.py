@@ -237,8 +237,10 @@ class BearingFMU(DocumentedSlave):
             self.time_offset += drift
             self.cage_speed = self._solved_cage * ratio
             self.cage_angle = self._solved_cage * (current_time + step_size + self.time_offset)
-            if not math.isfinite(float(self.force_out @ self.force_out)):
-                raise FloatingPointError("bearing force is not finite")
+            q = self._q_ring  # a NaN displacement makes no contact (d > 0 is false): refused, not a zero force
+            if not math.isfinite(float(self.force_out @ self.force_out) + float(q @ q)):
+                raise FloatingPointError(f"bearing {'input displacement' if not np.all(np.isfinite(q)) else 'force'} "
+                                         "is not finite")
         except Exception as exc:
             self.report_failure(current_time, exc)
             raise

@@ -269,3 +269,27 @@ def test_instances_of_one_fmu_share_its_unpacked_archive(built_fmus, tmp_path):
     with FmuInstance(copy, "d") as d:
         assert d.unzip_dir != folder
 
+
+
+def test_exchange_step_sets_steps_gets_and_names_the_call_that_failed(built_fmus):
+    """The fast loop's set + doStep + get in one host call: the outputs are those of the three calls
+    made one by one, and a failing doStep (a NaN displacement, which the set refuses)
+    comes back as an FmuError naming the instance and the call."""
+    from spindlecosim.orchestrator.cosim.host import FmuError
+
+    dofs = [f"q_{d}" for d in ("x", "y", "z", "phi_y", "phi_z")]
+    with FmuInstance(built_fmus["BearingFMU"], "front") as one, FmuInstance(built_fmus["BearingFMU"], "front") as other:
+        for fmu in (one, other):
+            fmu.initialize()
+        q1, q2 = one.real_group(dofs), other.real_group(dofs)
+        f1, f2 = one.real_group(["F_y", "K_2_2"]), other.real_group(["F_y", "K_2_2"])
+        q1.values[:] = q2.values[:] = [0.0, 2e-6, 0.0, 0.0, 0.0]
+        one.exchange_step(q1, 0.0, 1e-4, f1)
+        other.set_group(q2)
+        other.do_step(0.0, 1e-4)
+        other.get_group(f2)
+        assert f1.values.tolist() == f2.values.tolist() and np.all(np.isfinite(f1.values))
+        q1.values[1] = np.nan
+        with pytest.raises(FmuError) as err:
+            one.exchange_step(q1, 1e-4, 1e-4, f1)
+        assert err.value.call == "doStep" and err.value.instance == "front"

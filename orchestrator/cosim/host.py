@@ -60,7 +60,23 @@ class _Unpacked:
         self.md = read_model_description(str(path))
         self.unzip_dir = extract(str(path), unzipdir=tempfile.mkdtemp(prefix="spindlecosim_fmu_"))
         self.anchor = None  # the library handle, taken at the first instantiation (fmpy finds the binary)
+        self.calls = None  # (fmi2GetReal, fmi2SetReal, fmi2DoStep) through the anchor
         atexit.register(shutil.rmtree, self.unzip_dir, True)
+
+    def hold(self, library: str) -> None:
+        """Open ``library`` once more and keep it open. As a ``ctypes.PyDLL`` its per-step functions
+        are called with the interpreter lock held: a pythonfmu slave takes the lock it already holds
+        (a counter) instead of the host releasing it and the slave taking it back on every call."""
+        if self.anchor is None:
+            self.anchor = ctypes.PyDLL(library)
+            get, set_, step = self.anchor.fmi2GetReal, self.anchor.fmi2SetReal, self.anchor.fmi2DoStep
+            for f in (get, set_):
+                f.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
+                              ctypes.POINTER(ctypes.c_double)]
+                f.restype = ctypes.c_int
+            step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+            step.restype = ctypes.c_int
+            self.calls = (get, set_, step)
 
     @classmethod
     def of(cls, path: Path) -> "_Unpacked":
@@ -114,8 +130,8 @@ class FmuInstance:
         # can receive them directly, one per instance.
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
-        if self._unpacked is not None and self._unpacked.anchor is None:
-            self._unpacked.anchor = ctypes.CDLL(self.fmu.dll._name)  # the same library: one more reference
+        if self._unpacked is not None:
+            self._unpacked.hold(self.fmu.dll._name)  # the same library: one more reference
         self._call("instantiate", lambda: self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True))
         # the per-step calls go to the library's functions directly (fmpy's getReal/setReal build
         # ctypes arrays on every call; its fmi2* wrappers add two Python frames), status checked here
@@ -123,6 +139,8 @@ class FmuInstance:
         self._c_get = functions.get("fmi2GetReal") or self.fmu.fmi2GetReal
         self._c_set = functions.get("fmi2SetReal") or self.fmu.fmi2SetReal
         self._c_step = functions.get("fmi2DoStep") or self.fmu.fmi2DoStep
+        if self._unpacked is not None and self._unpacked.calls is not None:
+            self._c_get, self._c_set, self._c_step = self._unpacked.calls
         self._component = self.fmu.component
 
     def _call(self, what: str, fn):
@@ -218,6 +236,31 @@ class FmuInstance:
             self._raise("doStep", exc)
         if status > 1:
             self._status("doStep", status)
+
+    def exchange_step(self, inputs: RealGroup | None, time: float, step: float, outputs: RealGroup) -> None:
+        """The fast loop's three calls in one: fmi2SetReal of ``inputs`` (if any), fmi2DoStep from
+        ``time`` over ``step``, fmi2GetReal of ``outputs``; each status checked as in
+        :meth:`set_group`, :meth:`do_step`, :meth:`get_group`."""
+        self.time = time
+        call = "setReal"
+        try:
+            if inputs is not None and inputs.n:
+                status = self._c_set(self._component, inputs._vr, inputs.n, inputs._ptr)
+                if status > 1:
+                    self._status(call, status)
+            call = "doStep"
+            status = self._c_step(self._component, time, step, 1)
+            if status > 1:
+                self._status(call, status)
+            call = "getReal"
+            if outputs.n:
+                status = self._c_get(self._component, outputs._vr, outputs.n, outputs._ptr)
+                if status > 1:
+                    self._status(call, status)
+        except FmuError:
+            raise
+        except Exception as exc:
+            self._raise(call, exc)
 
     def _raise(self, call: str, exc: Exception):
         if isinstance(exc, FmuError):

@@ -245,14 +245,16 @@ class Master:
             self.recording.strobe_values.extend(row)
 
     def _check(self):
-        # one dot product when all is well (finite and no spindle output near the limit); the exact
-        # checks only when it says otherwise
+        # one dot product when all is well: the last fast instance's checked outputs (the spindle's
+        # displacements, which every other output reaches within a step) finite and within the
+        # limit; the exact checks only when it says otherwise (NaN fails the comparison)
         if not self.fast_order:
             return
-        store = self._store
-        spindle = store[self._explode_where]
-        total = float(store @ store)
-        if math.isfinite(total) and float(spindle @ spindle) <= self.explode_limit ** 2:
+        spindle = self._store[self._explode_where]
+        if spindle.size:
+            if float(spindle @ spindle) <= self.explode_limit ** 2:
+                return
+        elif math.isfinite(float(self._store @ self._store)):  # nothing to bound: finite is enough
             return
         for name in self.fast_order:
             if not np.all(np.isfinite(self.outputs(name))):
@@ -279,8 +281,11 @@ class Master:
 
     def set_speed(self, speed: float) -> None:
         """Set ``speed`` [rad/s] on every fast instance with a speed input, for the next fast step
-        (the slow instances get the mean of the speeds set over their interval)."""
+        (the slow instances get the mean of the speeds set over their interval). The speed last set
+        is not set again: a constant speed costs no FMI call a step."""
         speed = float(speed)
+        if speed == self.speed:
+            return
         for name, group in self._speed_fast:
             group.values[0] = speed
             self.instances[name].set_group(group)
@@ -311,12 +316,9 @@ class Master:
                 inst.get_group(out_step if everything else out_connected)
         else:
             for inst, group, src, out_step, out_connected in plan:
-                if group is not None:
-                    if src is not None:
-                        take(store, src, out=group.values)
-                    inst.set_group(group)
-                inst.do_step(t, h)
-                inst.get_group(out_step if everything else out_connected)
+                if src is not None:
+                    take(store, src, out=group.values)
+                inst.exchange_step(group, t, h, out_step if everything else out_connected)
         self.timing["fmi"] += wallclock.perf_counter() - t0
         self.step_count = n_next
         self.time = t + h
