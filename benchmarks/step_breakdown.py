@@ -52,8 +52,8 @@ class Timers:
         self.seconds: dict[str, float] = {}
         self.calls: dict[str, int] = {}
 
-    def wrap(self, owner, attr: str, key: str):
-        original = getattr(owner, attr)
+    def timed(self, original, key: str):
+        """``original`` with its seconds and calls counted under ``key``."""
         perf = time.perf_counter
         seconds, calls = self.seconds, self.calls
         seconds.setdefault(key, 0.0)
@@ -67,7 +67,11 @@ class Timers:
                 seconds[key] += perf() - t0
                 calls[key] += 1
 
-        setattr(owner, attr, timed)
+        return timed
+
+    def wrap(self, owner, attr: str, key: str):
+        original = getattr(owner, attr)
+        setattr(owner, attr, self.timed(original, key))
         return original
 
     def reset(self):
@@ -102,6 +106,19 @@ def instrument(timers: Timers):
         if hasattr(fi, attr):
             timers.wrap(fi, attr, "variable traffic")
     timers.wrap(fi, "do_step", "doStep")
+    unpacked = getattr(host, "_Unpacked", None)
+    if unpacked is not None and hasattr(unpacked, "hold"):  # exchange_step calls the library's functions itself
+        hold = unpacked.hold
+
+        def timed_hold(self, library):
+            hold(self, library)
+            if self.calls is not None and not getattr(self, "timed", False):
+                get, set_, step = self.calls
+                self.calls = (timers.timed(get, "variable traffic"), timers.timed(set_, "variable traffic"),
+                              timers.timed(step, "doStep"))
+                self.timed = True
+
+        unpacked.hold = timed_hold
 
 
 def split_interval(timers: Timers, repeat: int = 2000):

@@ -34,7 +34,7 @@ class RealGroup:
     or reads it in place and a call allocates nothing. ``values`` may be a slice of a larger array
     (one store for all instances)."""
 
-    __slots__ = ("refs", "n", "values", "_vr", "_ptr")
+    __slots__ = ("refs", "n", "values", "_vr", "_ptr", "_n")
 
     def __init__(self, refs, values: np.ndarray | None = None):
         self.refs = [int(r) for r in refs]
@@ -46,6 +46,7 @@ class RealGroup:
         self.values = values
         self._vr = (ctypes.c_uint * max(self.n, 1))(*self.refs)
         self._ptr = values.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+        self._n = ctypes.c_size_t(self.n)  # the call's arguments as ctypes objects: nothing to convert
 
 
 class _Unpacked:
@@ -66,17 +67,15 @@ class _Unpacked:
     def hold(self, library: str) -> None:
         """Open ``library`` once more and keep it open. As a ``ctypes.PyDLL`` its per-step functions
         are called with the interpreter lock held: a pythonfmu slave takes the lock it already holds
-        (a counter) instead of the host releasing it and the slave taking it back on every call."""
+        (a counter) instead of the host releasing it and the slave taking it back on every call. They
+        have no ``argtypes``: the host passes ready ctypes objects (component, value references,
+        count, buffer, time, step), which ctypes hands on as they are; converting through
+        ``argtypes`` cost about 0.8 us a call, half of the call."""
         if self.anchor is None:
             self.anchor = ctypes.PyDLL(library)
-            get, set_, step = self.anchor.fmi2GetReal, self.anchor.fmi2SetReal, self.anchor.fmi2DoStep
-            for f in (get, set_):
-                f.argtypes = [ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
-                              ctypes.POINTER(ctypes.c_double)]
-                f.restype = ctypes.c_int
-            step.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
-            step.restype = ctypes.c_int
-            self.calls = (get, set_, step)
+            self.calls = (self.anchor.fmi2GetReal, self.anchor.fmi2SetReal, self.anchor.fmi2DoStep)
+            for f in self.calls:
+                f.restype = ctypes.c_int  # fmi2Status
 
     @classmethod
     def of(cls, path: Path) -> "_Unpacked":
@@ -141,7 +140,8 @@ class FmuInstance:
         self._c_step = functions.get("fmi2DoStep") or self.fmu.fmi2DoStep
         if self._unpacked is not None and self._unpacked.calls is not None:
             self._c_get, self._c_set, self._c_step = self._unpacked.calls
-        self._component = self.fmu.component
+        self._component = ctypes.c_void_p(self.fmu.component)
+        self._time_c, self._step_c = ctypes.c_double(), ctypes.c_double()
 
     def _call(self, what: str, fn):
         try:
@@ -211,7 +211,7 @@ class FmuInstance:
         """fmi2GetReal of ``group`` into ``group.values`` (returned)."""
         if group.n:
             try:
-                status = self._c_get(self._component, group._vr, group.n, group._ptr)
+                status = self._c_get(self._component, group._vr, group._n, group._ptr)
             except Exception as exc:
                 self._raise("getReal", exc)
             if status > 1:  # fmi2Discard, fmi2Error, fmi2Fatal
@@ -222,7 +222,7 @@ class FmuInstance:
         """fmi2SetReal of ``group.values``."""
         if group.n:
             try:
-                status = self._c_set(self._component, group._vr, group.n, group._ptr)
+                status = self._c_set(self._component, group._vr, group._n, group._ptr)
             except Exception as exc:
                 self._raise("setReal", exc)
             if status > 1:
@@ -231,7 +231,8 @@ class FmuInstance:
     def do_step(self, time: float, step: float) -> None:
         self.time = time
         try:
-            status = self._c_step(self._component, time, step, 1)
+            self._time_c.value, self._step_c.value = time, step
+            status = self._c_step(self._component, self._time_c, self._step_c, 1)
         except Exception as exc:
             self._raise("doStep", exc)
         if status > 1:
@@ -245,16 +246,17 @@ class FmuInstance:
         call = "setReal"
         try:
             if inputs is not None and inputs.n:
-                status = self._c_set(self._component, inputs._vr, inputs.n, inputs._ptr)
+                status = self._c_set(self._component, inputs._vr, inputs._n, inputs._ptr)
                 if status > 1:
                     self._status(call, status)
             call = "doStep"
-            status = self._c_step(self._component, time, step, 1)
+            self._time_c.value, self._step_c.value = time, step
+            status = self._c_step(self._component, self._time_c, self._step_c, 1)
             if status > 1:
                 self._status(call, status)
             call = "getReal"
             if outputs.n:
-                status = self._c_get(self._component, outputs._vr, outputs.n, outputs._ptr)
+                status = self._c_get(self._component, outputs._vr, outputs._n, outputs._ptr)
                 if status > 1:
                     self._status(call, status)
         except FmuError:
