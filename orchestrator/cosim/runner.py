@@ -88,6 +88,33 @@ def ensure_fmus(cfg_path, fmu_dir: str | Path, thermal: bool) -> dict[str, Path]
     return paths
 
 
+def built_fingerprint(fmu_dir: str | Path) -> str | None:
+    """The FINGERPRINT of the FMUs in ``fmu_dir`` (what they were built from), or None."""
+    from ...fmus.build import FINGERPRINT_FILE
+
+    stamp = Path(fmu_dir) / FINGERPRINT_FILE
+    return stamp.read_text().strip() if stamp.is_file() else None
+
+
+def fmus_as_built(fmu_dir: str | Path, expected: str, thermal: bool = False) -> dict[str, Path]:
+    """The FMUs of a sweep point: those a sweep built (or found) when it started, whose fingerprint
+    ``expected`` it recorded. A point never builds: workers rebuilding one folder at once would race,
+    and a sweep would mix code versions. A folder changed since (the code or the configuration
+    edited, and the FMUs rebuilt by another run) is an error that says so."""
+    paths = fmu_paths(fmu_dir)
+    needed = ["spindle", "bearing"] + (["thermal"] if thermal else [])
+    missing = [str(paths[n]) for n in needed if not paths[n].is_file()]
+    if missing:
+        raise FileNotFoundError(f"the sweep's FMUs are gone: {', '.join(missing)} (the folder {str(fmu_dir)!r} "
+                                "was emptied while the sweep ran; run the sweep again to rebuild them)")
+    found = built_fingerprint(fmu_dir)
+    if found != expected:
+        raise RuntimeError(f"the FMUs in {str(fmu_dir)!r} were rebuilt from other code or another configuration "
+                           f"since this sweep started (fingerprint {str(found)[:12]}..., the sweep's "
+                           f"{str(expected)[:12]}...): one sweep runs one version; start it again in a new folder")
+    return paths
+
+
 def rates_at(cfg: SystemConfig, settings: CouplingSettings, rate_speed: float | None = None) -> Rates:
     """The rates of ``settings`` for ``cfg``, the rate rule evaluated at ``rate_speed`` [rad/s]
     (default: the configured speed). A speed schedule takes its highest speed: the coupling interval

@@ -26,19 +26,21 @@ NOSE = [f"spindle.nose.{d}" for d in DOF_NAMES]
 
 def bifurcation_point(point: dict, *, fmu_dir: str, config: str | None = None, transient_revolutions: int = 150,
                       sampled_revolutions: int = 600, fast_per_revolution: int | None = None, section: str = "auto",
-                      lyapunov: bool = False) -> dict:
+                      lyapunov: bool = False, fmu_fingerprint: str | None = None) -> dict:
     """Run one operating point ``point`` = {speed_rpm, eccentricity_um, preload_N, thermal}; the
     keywords are the same for every point of a sweep. ``sampled_revolutions`` counts Poincare periods
     (revolutions, or ball-pass periods with the "vc" section; 600 by default, enough for the 0-1 test
     to label quasi-periodic or chaotic motion); ``fast_per_revolution`` None or 0 takes the rate rule
     (:mod:`..cosim.rates`). ``lyapunov``: also the largest Lyapunov exponent [1/s] from the
-    monolithic model (see analysis.lyapunov_of_coupled_spindle)."""
+    monolithic model (see analysis.lyapunov_of_coupled_spindle). ``fmu_fingerprint``: the FINGERPRINT
+    of ``fmu_dir`` when the sweep started (the sweeps pass it): the point then runs those FMUs or fails
+    (see :func:`..cosim.runner.fmus_as_built`); None builds them if needed."""
     point = dict(point, fmu_dir=fmu_dir, config=config, transient_revolutions=transient_revolutions,
                  sampled_revolutions=sampled_revolutions, fast_per_revolution=fast_per_revolution,
-                 section=section, lyapunov=lyapunov)
+                 section=section, lyapunov=lyapunov, fmu_fingerprint=fmu_fingerprint)
     from ..analysis import amplitude_spectrum, classify_motion
     from ..config import load_config
-    from ..cosim.runner import CouplingSettings, ensure_fmus, run_window
+    from ..cosim.runner import CouplingSettings, ensure_fmus, fmus_as_built, run_window
 
     cfg = load_config(point.get("config"), {"operating": {
         "speed_rpm": float(point["speed_rpm"]), "eccentricity_um": float(point["eccentricity_um"]),
@@ -46,7 +48,10 @@ def bifurcation_point(point: dict, *, fmu_dir: str, config: str | None = None, t
     settings = CouplingSettings(fast_per_revolution=point.get("fast_per_revolution") or None,
                                 section=point.get("section", "auto"))
     rates = settings.rates(cfg)
-    paths = ensure_fmus(point.get("config"), point["fmu_dir"], False)
+    if point.get("fmu_fingerprint"):  # a sweep's point: the FMUs the sweep started with
+        paths = fmus_as_built(point["fmu_dir"], point["fmu_fingerprint"])
+    else:  # called on its own
+        paths = ensure_fmus(point.get("config"), point["fmu_dir"], False)
     eq = None
     housing = float("nan")
     inputs = None
@@ -137,7 +142,7 @@ def run_bifurcation(cfg, points, out_dir, fmu_dir, config_path=None, transient_r
                     lyapunov: bool = False,
                     executor: str = "local", workers=None, scheduler_address=None, progress=None):
     """Run (or resume) a sweep of :func:`bifurcation_point`; the FMUs are built once, here."""
-    from ..cosim.runner import ensure_fmus
+    from ..cosim.runner import built_fingerprint, ensure_fmus
     from ..sweeps import run_sweep
 
     for name, v in (("transient_revolutions", transient_revolutions), ("sampled_revolutions", sampled_revolutions)):
@@ -149,7 +154,8 @@ def run_bifurcation(cfg, points, out_dir, fmu_dir, config_path=None, transient_r
     ensure_fmus(config_path, fmu_dir, False)
     params = {"fmu_dir": str(Path(fmu_dir).resolve()), "config": None if config_path is None else str(Path(config_path).resolve()),
               "transient_revolutions": int(transient_revolutions), "sampled_revolutions": int(sampled_revolutions),
-              "fast_per_revolution": int(fast_per_revolution or 0), "section": str(section), "lyapunov": bool(lyapunov)}
+              "fast_per_revolution": int(fast_per_revolution or 0), "section": str(section), "lyapunov": bool(lyapunov),
+              "fmu_fingerprint": built_fingerprint(fmu_dir)}
     return run_sweep(bifurcation_point, points, out_dir, params=params, executor=executor, workers=workers,
                      scheduler_address=scheduler_address, progress=progress)
 

@@ -52,7 +52,7 @@ def run_claims(cfg, out_dir, fmu_dir, config_path=None, transient_revolutions: i
                sampled_revolutions: int = 600, lyapunov: bool = True, executor: str = "local", workers=None,
                progress=None, figures=None):
     """Every claimed point (or those of ``figures``) through the FMUs (resumable sweep in ``out_dir``)."""
-    from ..cosim.runner import ensure_fmus
+    from ..cosim.runner import built_fingerprint, ensure_fmus
     from ..sweeps import run_sweep
     from .bifurcation import bifurcation_point, check_points
 
@@ -62,7 +62,8 @@ def run_claims(cfg, out_dir, fmu_dir, config_path=None, transient_revolutions: i
     params = {"fmu_dir": str(Path(fmu_dir).resolve()),
               "config": None if config_path is None else str(Path(config_path).resolve()),
               "transient_revolutions": int(transient_revolutions), "sampled_revolutions": int(sampled_revolutions),
-              "fast_per_revolution": 0, "section": "shaft", "lyapunov": bool(lyapunov)}
+              "fast_per_revolution": 0, "section": "shaft", "lyapunov": bool(lyapunov),
+              "fmu_fingerprint": built_fingerprint(fmu_dir)}
     return run_sweep(bifurcation_point, points, out_dir, params=params, executor=executor, workers=workers,
                      progress=progress)
 
