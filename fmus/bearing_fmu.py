@@ -36,7 +36,7 @@ import numpy as np
 from spindlecosim.fmus._base import (DOF_NAMES, DOF_UNITS, FORCE_NAMES, FORCE_UNITS, POSITIVE, DocumentedSlave, String,
                                      stiffness_unit)
 from spindlecosim.models.bearing import Expansions, dynamic_force, friction_heat
-from spindlecosim.models.runup import RESOLVE_ABSOLUTE, RESOLVE_RELATIVE, needs_resolve
+from spindlecosim.models.runup import RESOLVE_ABSOLUTE, RESOLVE_RELATIVE, mid_step_speed, needs_resolve
 from spindlecosim.models.bearing import dynamics as _dynamics
 from spindlecosim.orchestrator.config import system
 from spindlecosim.orchestrator.config import load_config
@@ -49,7 +49,7 @@ class BearingFMU(DocumentedSlave):
     description = ("Angular contact ball bearing set: quasi-static 5-DOF model, restoring force, stiffness, friction heat. "
                    "Host Python: numpy, scipy, numba (compiled force kernel, cached in NUMBA_CACHE_DIR, "
                    "default ~/.cache/spindlecosim-numba; SPINDLECOSIM_JIT=0: numpy)")
-    state_attributes = ("q_in", "solved_for", "time_offset", "solve_count")
+    state_attributes = ("q_in", "solved_for", "time_offset", "solve_count", "input_speed", "input_time")
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -108,8 +108,9 @@ class BearingFMU(DocumentedSlave):
                 self.output(f"{q}_{stat}", "N", f"{stat} over balls of the {'inner' if q.endswith('i') else 'outer'} contact load, one bearing")
         self.output("axial_stiffness", "N/m", "quasi-static axial stiffness of the set")
         self.output("radial_stiffness", "N/m", "quasi-static radial stiffness of the set")
-        self.output("cage_speed", "rad/s", "cage (ball orbit) speed: that of the last quasi-static solution scaled by "
-                    "speed / solved_speed")
+        self.output("cage_speed", "rad/s", "cage (ball orbit) speed over the last step: that of the last quasi-static "
+                    "solution scaled by the mid-step speed / solved_speed (the mid-step speed follows the slope of the "
+                    "last two speed inputs, as the spindle's)")
         self.output("solved_speed", "rad/s", "shaft speed of the last quasi-static solution")
         self.output("cage_angle", "rad", "cage rotation angle since t = 0 at the end of the last step (integral of "
                     "cage_speed; continuous across re-solves), ball j at psi_j0 + cage_angle")
@@ -121,6 +122,8 @@ class BearingFMU(DocumentedSlave):
         #: the effective time minus the time: the state puts its balls at psi0 + omega_cage (t + offset)
         self.time_offset = 0.0
         self._solved_cage = None
+        #: the speed input of the last doStep and its time (the slope for the mid-step speed)
+        self.input_speed, self.input_time = float(cfg.speed), 0.0
 
     # -- quasi-static state ----------------------------------------------------------------------
     def _slow_inputs(self):
@@ -170,10 +173,13 @@ class BearingFMU(DocumentedSlave):
         self.solved_for = self._slow_inputs()
         self._model_inputs = tuple(self.solved_for)
 
-    def _speed_ratio(self) -> float:
-        """speed / solved speed (the cage speed scales with it between solutions); 1 at rest."""
+    def _speed_ratio(self, current_time: float, step_size: float) -> float:
+        """mid-step speed / solved speed over this doStep (the cage speed scales with it between
+        solutions; the mid-step speed follows the slope of the last two inputs, as the spindle's:
+        models.runup.mid_step_speed); 1 at rest."""
         w0 = self._model_inputs[0] if self._model_inputs else 0.0
-        return float(self.speed) / w0 if w0 != 0.0 else 1.0
+        speed, _ = mid_step_speed(float(self.speed), self.input_speed, self.input_time, current_time, step_size)
+        return speed / w0 if w0 != 0.0 else 1.0
 
     def _evaluate(self, time: float):
         # written straight into the outputs (the host sees none of them if the check below fails:
@@ -195,6 +201,7 @@ class BearingFMU(DocumentedSlave):
         try:
             self.solve_count = 0
             self.time_offset, self._solved_cage = 0.0, None
+            self.input_speed, self.input_time = float(self.speed), 0.0
             self._solve()
             # initial outputs at the set's own operating point, so that a spindle starting from its
             # static equilibrium linearises the bearing there (q_ref says where)
@@ -230,7 +237,8 @@ class BearingFMU(DocumentedSlave):
         try:
             if self._needs_solve():
                 self._solve(current_time)
-            ratio = self._speed_ratio()
+            ratio = self._speed_ratio(current_time, step_size)
+            self.input_speed, self.input_time = float(self.speed), current_time
             # the balls advance at omega_cage * ratio: the effective time at (t + offset) advances at ratio
             drift = (ratio - 1.0) * step_size
             self._evaluate(current_time + 0.5 * step_size + self.time_offset + 0.5 * drift)  # mid-step geometry

@@ -44,6 +44,7 @@ import numpy as np
 
 from spindlecosim.fmus._base import (DOF_NAMES, DOF_UNITS, FORCE_NAMES, FORCE_UNITS, Boolean, DocumentedSlave,
                                      Integer, stiffness_unit)
+from spindlecosim.models.runup import mid_step_speed
 from spindlecosim.models.spindle import NewmarkStepper, SpindleModel, static_deflection, warm_up
 from spindlecosim.orchestrator.config import load_config
 from spindlecosim.orchestrator.config.schema import retained_modes_limit, si_range
@@ -224,12 +225,7 @@ class SpindleFMU(DocumentedSlave):
     def _speed_over_step(self, current_time, step_size):
         """(Omega_m, Omega'): the speed over this doStep (constant, the mid-step value of the speed
         varying with the slope of the last two inputs) and the angular acceleration."""
-        speed_in = float(self.speed)
-        dt = current_time - self.input_time
-        acc = (speed_in - self.input_speed) / dt if dt > 0 else 0.0
-        if acc == 0.0:
-            return speed_in, 0.0
-        return speed_in + 0.5 * acc * step_size, acc
+        return mid_step_speed(float(self.speed), self.input_speed, self.input_time, current_time, step_size)
 
     def do_step(self, current_time, step_size):
         try:

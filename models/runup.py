@@ -262,6 +262,20 @@ RESOLVE_RELATIVE = 0.01
 RESOLVE_ABSOLUTE = 20.0 * RPM  # rad/s
 
 
+def mid_step_speed(speed: float, previous_speed: float, previous_time: float, time: float,
+                   step: float) -> tuple[float, float]:
+    """(Omega_m, Omega') over a step [time, time + step] of a host that gives the speed at the start
+    of each step: Omega' = (speed - previous_speed) / (time - previous_time), the slope of the last
+    two inputs [rad/s^2] (0 without a previous one), and Omega_m = speed + Omega' step / 2 [rad/s],
+    the mid-step speed, which integrates a piecewise-linear schedule exactly (the spindle and the
+    bearing FMUs)."""
+    dt = time - previous_time
+    acc = (speed - previous_speed) / dt if dt > 0 else 0.0
+    if acc == 0.0:
+        return speed, 0.0
+    return speed + 0.5 * acc * step, acc
+
+
 def needs_resolve(speed: float, solved_speed: float, relative: float = RESOLVE_RELATIVE,
                   absolute: float = RESOLVE_ABSOLUTE) -> bool:
     """True when ``speed`` [rad/s] has moved from ``solved_speed`` by more than

@@ -187,13 +187,39 @@ def test_bearing_fmu_resolves_at_the_threshold_and_its_cage_angle_is_continuous(
         expected.append(w_solved)
     np.testing.assert_array_equal(solved, expected)
     assert count[-1] == n_solves and 20 <= n_solves <= 30  # not at every change (300 of them)
-    # the cage speed follows the speed between solutions, and the cage angle is its integral: no jump
-    ratio = cage / speeds  # omega_cage / Omega: constant between solutions, 0.4334 -> 0.4339 (contact angles)
+    # the cage speed follows the mid-step speed between solutions (the slope of the last two inputs:
+    # none at the first step), and the cage angle is its integral: no jump
+    mid = speeds + 0.5 * np.diff(speeds, prepend=speeds[0])
+    ratio = cage / mid  # omega_cage / Omega: constant between solutions, 0.4334 -> 0.4339 (contact angles)
     assert np.ptp(ratio) < 2e-3 * ratio.mean()
     changed = np.flatnonzero(np.abs(np.diff(ratio)) > 1e-12 * ratio.mean()) + 1
     assert set(changed) <= set(np.flatnonzero(np.diff(count)) + 1)
     increments = np.diff(np.concatenate([[0.0], angle]))
     np.testing.assert_allclose(increments, cage * h, rtol=1e-9, atol=0)
+
+
+def test_bearing_cage_angle_integrates_a_speed_ramp_like_the_spindle_phase(built_fmus):
+    """On a linear ramp given at each step's start, the bearing set turns its cage with the mid-step
+    speed (the slope of the last two inputs, as the spindle FMU): with re-solves off, its cage angle
+    is omega_cage / Omega_0 x the integral of the speed, exact but for the first step (no slope yet:
+    alpha h^2 / 2). With the step-start speed it lagged by alpha h t / 2, growing."""
+    h, n, alpha = 2e-4, 500, 2000.0  # rad/s^2: 2000 -> 2955 rpm in 0.1 s
+    w0 = 2000 * RPM
+    with FmuInstance(built_fmus["BearingFMU"], "front") as fmu:
+        fmu.initialize({"set_name": "front", "speed": w0, "speed_resolve_relative": 1e9})
+        s = fmu.refs(["speed"])
+        out = fmu.refs(["cage_angle", "cage_speed", "solve_count"])
+        ratio = fmu.get_reals(out[1:2])[0] / w0  # omega_cage / Omega of the solution at w0
+        for k in range(n):
+            fmu.set_reals(s, [w0 + alpha * k * h])
+            fmu.do_step(k * h, h)
+        angle, cage_end = fmu.get_reals(out[:2])
+        assert fmu.fmu.getInteger(out[2:])[0] == 1  # solved once, at initialization
+    T = n * h
+    exact = ratio * (w0 * T + 0.5 * alpha * T * T)
+    first_step = ratio * 0.5 * alpha * h * h  # the first step runs at w0
+    assert abs(angle - (exact - first_step)) < 1e-9 * exact
+    assert cage_end == pytest.approx(ratio * (w0 + alpha * (n - 0.5) * h), rel=1e-12)
 
 
 # -- the composed system FMU with a changing speed input ---------------------------------------------
