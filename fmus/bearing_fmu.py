@@ -178,7 +178,9 @@ class BearingFMU(DocumentedSlave):
         solutions; the mid-step speed follows the slope of the last two inputs, as the spindle's:
         models.runup.mid_step_speed); 1 at rest."""
         w0 = self._model_inputs[0] if self._model_inputs else 0.0
-        speed, _ = mid_step_speed(float(self.speed), self.input_speed, self.input_time, current_time, step_size)
+        speed = float(self.speed)
+        if speed != self.input_speed:  # (a constant speed: no slope, the call saved)
+            speed, _ = mid_step_speed(speed, self.input_speed, self.input_time, current_time, step_size)
         return speed / w0 if w0 != 0.0 else 1.0
 
     def _evaluate(self, time: float):

@@ -225,7 +225,10 @@ class SpindleFMU(DocumentedSlave):
     def _speed_over_step(self, current_time, step_size):
         """(Omega_m, Omega'): the speed over this doStep (constant, the mid-step value of the speed
         varying with the slope of the last two inputs) and the angular acceleration."""
-        return mid_step_speed(float(self.speed), self.input_speed, self.input_time, current_time, step_size)
+        speed = float(self.speed)
+        if speed == self.input_speed:  # (a constant speed: no slope, the call saved)
+            return speed, 0.0
+        return mid_step_speed(speed, self.input_speed, self.input_time, current_time, step_size)
 
     def do_step(self, current_time, step_size):
         try:
