@@ -229,10 +229,9 @@ def build_fmus(dest: str | Path = "build/fmus", config: str | Path | None = None
                 extra.append(nested)
             fmu = FmuBuilder.build_FMU(
                 script, dest=dest, project_files=extra,
-                # the composed system keeps a master and inner FMU instances whose state it does not
-                # save: it does not claim state get/set (the subsystem FMUs do, internal arrays included)
-                needsExecutionTool="true", canGetAndSetFMUstate="false" if is_system else "true",
-                canSerializeFMUstate="false" if is_system else "true",
+                # every FMU saves its internal arrays with its state; the composed system saves its
+                # master, and through it its inner instances' serialized states
+                needsExecutionTool="true", canGetAndSetFMUstate="true", canSerializeFMUstate="true",
             )
             slave = _probe_slave(here / script_name, model_name, config_text)
         _complete_model_description(Path(fmu), slave.units, slave.display_units, slave.bounds)

@@ -139,6 +139,7 @@ class SpindleSystem(DocumentedSlave):
                 m.set_speed(w if slope == 0.0 else w + slope * (m.time - current_time))
                 m.step_fast()
             self._publish()
+            m.recording.clear()  # the outputs are published from the master's store: no samples kept
             before = getattr(self, "_before", None)
             if m.time > t_end + tol and before is not None and before[0] < m.time:
                 w = (t_end - before[0]) / (m.time - before[0])  # linear between the two coupling points
@@ -171,6 +172,34 @@ class SpindleSystem(DocumentedSlave):
             for i, name in enumerate(self.temperature_names):
                 if f"T.{name}" in nt:
                     self.temperature_out[i] = master.value(f"thermal.T.{name}")
+
+    # -- state: the inner master with its instances, the speed input's last two points, the outputs --
+    state_attributes = ("cosim_state",)
+
+    @property
+    def cosim_state(self) -> dict | None:
+        """What get/set FMU state saves beyond the variables (JSON-ready): the master's state
+        (every inner instance's serialized FMU state included), the speed input's last two
+        communication points, the coupling point before the last communication point (for the
+        interpolated outputs) and the outputs as published."""
+        if self.master is None:
+            return None
+        before = getattr(self, "_before", None)
+        return {"master": self.master.get_state(), "speed_points": [list(p) for p in self._speed_points],
+                "before": None if before is None else [before[0], before[1].tolist()],
+                "outputs": self._outputs().tolist()}
+
+    @cosim_state.setter
+    def cosim_state(self, state: dict | None) -> None:
+        if state is None:
+            return
+        if self.master is None:
+            raise RuntimeError("SpindleSystem: an FMU state can only be restored after initialization")
+        self.master.set_state(state["master"])
+        self._speed_points = [tuple(p) for p in state["speed_points"]]
+        before = state["before"]
+        self._before = None if before is None else (before[0], np.array(before[1]))
+        self._set_outputs(np.array(state["outputs"]))
 
     def terminate(self):
         if self.master is not None:

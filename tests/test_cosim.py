@@ -3,6 +3,7 @@ stability of the coupling schemes, result files, and the composed-system FMU."""
 
 import math
 
+import fmpy
 import numpy as np
 import pytest
 
@@ -111,3 +112,36 @@ def test_composed_system_fmu_runs_its_default_experiment(built_fmus):
 
     out = simulate_fmu(str(built_fmus["SpindleSystem"]), start_values={"thermal_effect": False})
     assert len(out) == 17 and np.all(np.isfinite(out["nose.y"]))
+
+
+@pytest.mark.parametrize("thermal", [False, True])
+def test_composed_system_fmu_state_restores_the_whole_co_simulation(built_fmus, thermal):
+    """SpindleSystem.fmu claims get/set/serialize FMU state: a serialized state taken between coupling
+    points (interpolated outputs) and restored later gives the same outputs, bit for bit, as the run
+    that went on from it - with the thermal network's slow steps (every 10 ms) in between."""
+    from spindlecosim.orchestrator.cosim.host import FmuInstance
+
+    md = fmpy.read_model_description(str(built_fmus["SpindleSystem"]))
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    h = 60.0 / 2000.0 / 3  # a third of a revolution: not a whole number of coupling intervals
+    with FmuInstance(built_fmus["SpindleSystem"], "system") as fmu:
+        fmu.initialize({"thermal_effect": thermal, "slow_interval": 0.01})
+        outputs = fmu.refs(["nose.y", "nose.z", "front.F_y", "rear.M_z", "T.rear_housing_surface"])
+        clock = [0.0]
+
+        def run(n):
+            values = []
+            for _ in range(n):
+                fmu.do_step(clock[0], h)
+                clock[0] += h
+                values.append(fmu.get_reals(outputs))
+            return values
+
+        run(4)
+        saved, t_saved, at_save = fmu.get_state(), clock[0], fmu.get_reals(outputs)
+        first = run(6)
+        fmu.set_state(saved)
+        clock[0] = t_saved
+        assert fmu.get_reals(outputs) == at_save
+        assert run(6) == first
+    assert first[0] != first[-1]  # the run moved on

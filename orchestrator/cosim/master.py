@@ -56,6 +56,12 @@ class Recording:
     strobe_times: list = field(default_factory=list)
     strobe_values: list = field(default_factory=list)
 
+    def clear(self) -> None:
+        """Forget the samples taken so far (a host that reads the outputs itself, e.g. the composed
+        FMU, keeps the memory flat over long runs)."""
+        for samples in (self.times, self.values, self.strobe_times, self.strobe_values):
+            samples.clear()
+
     def arrays(self):
         return (np.array(self.times), np.array(self.values).reshape(len(self.times), len(self.names)),
                 np.array(self.strobe_times), np.array(self.strobe_values).reshape(len(self.strobe_times), len(self.names)))
@@ -376,6 +382,37 @@ class Master:
                 signal.signal(signal.SIGINT, previous)
             self.timing["wall"] = wallclock.perf_counter() - start
             self.timing["master"] = self.timing["wall"] - self.timing["fmi"]
+
+    # -- state (the composed FMU's get/set FMU state) ---------------------------------------------
+    def get_state(self) -> dict:
+        """Everything a later :meth:`set_state` needs to go on from now as if never interrupted:
+        each instance's serialized FMU state (they must support it), the output store, the time and
+        step count, the speed schedule's running mean and the averaged slow sources. JSON-ready."""
+        return {
+            "time": self.time, "step_count": self.step_count, "speed": self.speed,
+            "speed_sum": self._speed_sum, "speed_count": self._speed_count,
+            "avg_sum": self._avg_sum.tolist(), "avg_count": self._avg_count, "store": self._store.tolist(),
+            "instances": {name: inst.get_state().decode("utf-8") for name, inst in self.instances.items()},
+        }
+
+    def set_state(self, state: dict) -> None:
+        """Go back (or forward) to a state of :meth:`get_state` of this master (same instances and
+        table); recorded samples after its time are dropped."""
+        if set(state["instances"]) != set(self.instances):
+            raise ValueError(f"master state of instances {sorted(state['instances'])}, this master has "
+                             f"{sorted(self.instances)}")
+        for name, data in state["instances"].items():
+            self.instances[name].set_state(data.encode("utf-8"))
+        self.time, self.step_count, self.speed = float(state["time"]), int(state["step_count"]), state["speed"]
+        self._speed_sum, self._speed_count = float(state["speed_sum"]), int(state["speed_count"])
+        self._avg_sum[:] = state["avg_sum"]
+        self._avg_count = int(state["avg_count"])
+        self._store[:] = state["store"]
+        rec, width = self.recording, len(self.record_names)
+        for times, values in ((rec.times, rec.values), (rec.strobe_times, rec.strobe_values)):
+            keep = sum(1 for t in times if t <= self.time + 0.5 * self.fast_step)
+            del times[keep:]
+            del values[keep * width:]
 
     def close(self):
         for inst in self.instances.values():
