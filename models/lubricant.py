@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from .materials import TableKey, table_values
+from .materials import TableKey, table_values, user_tables
 
 ZERO_CELSIUS = 273.15
 
@@ -235,11 +235,4 @@ def lubricant_from_table(name: str, table: Any, where: str = "lubricants") -> Lu
 
 def lubricants_from_tables(tables: Any, where: str = "lubricants") -> dict[str, Lubricant]:
     """All ``[lubricants.NAME]`` tables of a configuration; a name may not shadow a built-in one."""
-    if not isinstance(tables, dict):
-        raise ValueError(f"[{where}] must be a table of tables, got {tables!r}")
-    out = {}
-    for name, table in tables.items():
-        if name in LUBRICANTS:
-            raise ValueError(f"{where}.{name}: {name!r} is a built-in lubricant; give yours another name")
-        out[name] = lubricant_from_table(name, table, where)
-    return out
+    return user_tables(tables, where, LUBRICANTS, "lubricant", lubricant_from_table)

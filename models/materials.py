@@ -178,13 +178,19 @@ def material_from_table(name: str, table: Any, where: str = "materials") -> Mate
                     v["specific_heat_J_kgK"], v["conductivity_W_mK"], v["thermal_expansion_1_K"])
 
 
-def materials_from_tables(tables: Any, where: str = "materials") -> dict[str, Material]:
-    """All ``[materials.NAME]`` tables of a configuration; a name may not shadow a built-in one."""
+def user_tables(tables: Any, where: str, builtins: Mapping[str, Any], kind: str, build) -> dict[str, Any]:
+    """All ``[where.NAME]`` tables of a configuration, each made by ``build(name, table, where)``; a
+    name may not shadow one of ``builtins`` (the built-in ``kind``s: "material", "lubricant")."""
     if not isinstance(tables, dict):
         raise ValueError(f"[{where}] must be a table of tables, got {tables!r}")
     out = {}
     for name, table in tables.items():
-        if name in MATERIALS:
-            raise ValueError(f"{where}.{name}: {name!r} is a built-in material; give yours another name")
-        out[name] = material_from_table(name, table, where)
+        if name in builtins:
+            raise ValueError(f"{where}.{name}: {name!r} is a built-in {kind}; give yours another name")
+        out[name] = build(name, table, where)
     return out
+
+
+def materials_from_tables(tables: Any, where: str = "materials") -> dict[str, Material]:
+    """All ``[materials.NAME]`` tables of a configuration; a name may not shadow a built-in one."""
+    return user_tables(tables, where, MATERIALS, "material", material_from_table)
